@@ -28,6 +28,8 @@ from pathlib import Path
 
 from _results import record_section, section_markers
 
+from marineopt.render.renderer import RENDER_WORKERS
+
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "RESULTS.md"
 BEGIN, END = section_markers("render")
@@ -59,29 +61,35 @@ out = {"frame_s": frame, "stats": {k: v for k, v in res.stats.items() if not isi
        "spp": plan.spp, "intersection": plan.intersection, "wavelengths": plan.wavelengths,
        "effects_on": [k for k, d in plan.effects.items() if d.enabled]}
 if args.get("intersect_only"):
+    import math
+    from marineopt.render.renderer import tile_directions, tile_pool, tile_rows
     ps = periodic_surface(scene, surface_for_scene(scene, plan=plan))
     cam = camera_for_scene(scene)
-    from concurrent.futures import ThreadPoolExecutor
-    from marineopt.render.renderer import RENDER_THREADS, TILE_RAYS
-    # the renderer's tiling and thread pool; ray directions made before the clock starts
-    step = max(1, TILE_RAYS // cam.width)
-    dirs = []
-    for r0 in range(0, cam.height, step):
-        px, py = cam.pixel_centres(slice(r0, min(cam.height, r0 + step)))
-        dirs.append(cam.ray_directions(px.ravel(), py.ravel()))
-    def one(d):
-        intersect(plan.intersection, cam.position, d, ps, pixel_angle_rad=cam.pixel_angle_rad)
-    best = 1e9
-    with ThreadPoolExecutor(max_workers=RENDER_THREADS) as pool:
+    # the renderer's tiles, samples (jitter, plan.spp per pixel, grouped as the
+    # renderer groups them) and worker pool; directions made before the clock starts
+    tiles = tile_rows(scene, plan)
+    dirs = [tile_directions(cam, scene.surface.seed, plan.spp, k, r0, r1) for k, r0, r1 in tiles]
+    def one(i):
+        h = intersect(plan.intersection, cam.position, dirs[i], ps,
+                      pixel_angle_rad=cam.pixel_angle_rad, group=plan.spp,
+                      group_chord=math.sqrt(2.0) * cam.pixel_angle_rad)
+        return int(h.hit.sum())
+    pool = tile_pool(one, len(dirs))
+    try:
+        best = 1e9
         for _ in range(3):
             t1 = time.perf_counter()
-            list(pool.map(one, dirs))
+            n_hit = sum(pool.map(range(len(dirs))))
             best = min(best, time.perf_counter() - t1)
-    out["threads"] = RENDER_THREADS
-    # one pass at the pixel centres, scaled to the frame's samples per pixel
-    out["intersect_s"] = best * plan.spp
-    out["rays"] = cam.width * cam.height * plan.spp
+    finally:
+        pool.close()
+    out["workers"] = pool.kind
+    out["intersect_s"] = best
+    out["rays"] = sum(d.shape[0] for d in dirs)
+    out["rays_hit"] = n_hit
 out["peak_rss_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+# the render's forked workers (their peak includes pages shared with this process)
+out["peak_rss_child_mib"] = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
 print(json.dumps(out))
 """
 
@@ -124,8 +132,8 @@ def main() -> None:
     big = None
     if not a.quick:
         big = run({"render": {"width": 3840, "height": 2160, "quality": "balanced"}})
-        print(f"3840x2160 balanced: {big['frame_s']:.1f} s, peak {big['peak_rss_mib']:.0f} MiB",
-              flush=True)
+        print(f"3840x2160 balanced: {big['frame_s']:.1f} s, peak {big['peak_rss_mib']:.0f} MiB "
+              f"(largest worker {big['peak_rss_child_mib']:.0f} MiB)", flush=True)
     # The planner's saving: as planned vs every effect forced on.
     saving = []
     from marineopt.render.scene import EFFECTS
@@ -152,7 +160,8 @@ def main() -> None:
               f"{today}; {machine()}; load average at the end {load} (other jobs shared "
               "the cores: times are upper bounds).", "",
               f"Default preset (`ocean`) at {w}x{h}; frame = plan + surface + intersection + "
-              "shading + tone map + 8-bit PNG, in a fresh process (peak RSS is that process's).", "",
+              "shading + tone map + 8-bit PNG, in a fresh process (peak RSS: that process's; "
+              "its forked tile workers are counted separately below).", "",
               "| quality | intersection | wavelengths | spp | frame [s] | intersection per frame [s] | "
               "primary rays [M/s] | frame / intersection | peak RSS [MiB] |",
               "|---|---|---|---|---|---|---|---|---|"]
@@ -161,12 +170,17 @@ def main() -> None:
                      f"{r['frame_s']:.2f} | {r['intersect_s']:.2f} | {mrays:.2f} | "
                      f"{r['frame_s'] / r['intersect_s']:.1f} | {r['peak_rss_mib']:.0f} |")
     if big is not None:
-        lines += ["", f"3840x2160 balanced: {big['frame_s']:.1f} s, peak RSS "
-                      f"{big['peak_rss_mib']:.0f} MiB (target 2048 MiB)."]
-    lines += ["", "Intersection per frame: one timed pass over the pixel centres (best of 3; the "
-                  "renderer's tiles on its thread pool, "
-                  f"{rows[1][1].get('threads', 1)} threads; ray directions made before the clock "
-                  "starts) times the samples per pixel.", "",
+        total = big['peak_rss_mib'] + RENDER_WORKERS * big['peak_rss_child_mib']
+        lines += ["", f"3840x2160 balanced: {big['frame_s']:.1f} s; peak RSS of the main process "
+                      f"{big['peak_rss_mib']:.0f} MiB, of the largest tile worker "
+                      f"{big['peak_rss_child_mib']:.0f} MiB: at most {total:.0f} MiB together "
+                      f"with {RENDER_WORKERS} workers (an upper bound: the workers' RSS includes "
+                      "pages shared with the main process by fork), target 2048 MiB."]
+    lines += ["", "Intersection per frame: the frame's primary rays (its tiles, the planner's "
+                  "samples per pixel with the renderer's jitter, a pixel's samples grouped as the "
+                  f"renderer groups them) on the renderer's worker pool ({rows[1][1]['workers']}, "
+                  f"{RENDER_WORKERS} workers); best of 3, ray directions made before the clock "
+                  "starts.", "",
               "Planner saving (960x540, balanced): as planned vs every effect forced on "
               "(multisampling included, so 'all on' renders 4 samples per pixel).", "",
               "| scene | planned [s] | all on [s] | ratio | effects on as planned |",
@@ -180,13 +194,15 @@ def main() -> None:
                   f"balanced marcher ({'met' if mrays_bal >= 10 else 'NOT met'}); the balanced "
                   f"frame within 10x the intersection time: {ratio_bal:.1f}x "
                   f"({'met' if ratio_bal <= 10 else 'NOT met'}).",
-              "", "Note: the marcher is vectorised NumPy over tiles of rays on a thread pool: "
-                  "slope-bounded steps from the ray's analytic entry into the height slab, a "
-                  "footprint-scaled minimum step, float32 state with one 16-byte gather of a "
-                  "cell's bilinear coefficients per lookup, compaction only when a quarter of "
-                  "the rays have finished, safeguarded float32 Newton refinement and one float64 "
-                  "Newton step on the exact field. Its cost is the NumPy passes over the active "
-                  "rays, about 20 per march step.", END]
+              "", "Note: the marcher is vectorised NumPy over tiles of rays in forked worker "
+                  "processes (threads gave 1.1-1.3x on 2 cores, processes 1.7-1.8x): a cone "
+                  "march per pixel (one lookup for the pixel's samples while the cone is safely "
+                  "above the waves), slope-bounded steps from the ray's analytic entry into the "
+                  "height slab, a footprint-scaled minimum step, float32 state with one 16-byte "
+                  "gather of a cell's bilinear coefficients per lookup, compaction only when a "
+                  "quarter of the rays have finished, then the bracket solved in float64 from the "
+                  "cell's exact quadratic along the ray. Its cost is the NumPy passes over the "
+                  "active rays, about 36 per march step.", END]
     record_section("render", "\n".join(lines))
 
 

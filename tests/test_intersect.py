@@ -50,10 +50,77 @@ def test_march_matches_mesh_reference(rng):
     a = intersect_march(o, d, s)
     b = intersect_mesh(o, d, s)
     assert a.hit.all() and b.hit.all()
-    # False position is exact in one step on a planar cell and converges
-    # superlinearly across a kink (a cell edge); 1e-6 m is far above round-off and
-    # far below anything visible.
+    # The refinement solves the cell's quadratic along the ray, exact in the cell;
+    # 1e-6 m is far above round-off and far below anything visible.
     np.testing.assert_allclose(a.t, b.t, atol=1e-6)
+
+
+def test_march_is_exact_on_a_twisted_bilinear_field(rng):
+    # h = k (x - 16) (y - 16) is bilinear, so node samples reproduce it exactly in
+    # every cell (a saddle: each cell is twisted, not planar, unlike the separable
+    # field above). Along a ray f(t) = oz + t dz - k X(t) Y(t) is then a quadratic
+    # whose smallest positive root is the exact hit, derived here independently:
+    # k dx dy t^2 + (k (dx Y0 + dy X0) - dz) t + (k X0 Y0 - oz) = 0.
+    n, k = 32, 0.02
+    x = np.arange(n, dtype=float)
+    xx, yy = np.meshgrid(x, x)
+    s = PeriodicSurface.from_grids(k * (xx - 16.0) * (yy - 16.0), np.zeros((n, n)),
+                                   np.zeros((n, n)), size_m=float(n))
+    o = np.array([14.0, 15.0, 4.0])
+    # rays that land well inside the patch (away from the wrap at the edges)
+    az = rng.uniform(0.0, 2.0 * np.pi, 400)
+    el = np.radians(rng.uniform(20.0, 85.0, 400))
+    d = np.stack([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), -np.sin(el)], axis=1)
+    hit = intersect_march(o, d, s)
+    x0, y0 = o[0] - 16.0, o[1] - 16.0
+    a2 = k * d[:, 0] * d[:, 1]
+    a1 = k * (d[:, 0] * y0 + d[:, 1] * x0) - d[:, 2]
+    a0 = k * x0 * y0 - o[2]
+    disc2 = a1 * a1 - 4.0 * a2 * a0
+    disc = np.sqrt(np.maximum(disc2, 0.0))
+    roots = np.stack([(-a1 - disc) / (2.0 * a2), (-a1 + disc) / (2.0 * a2)], axis=1)
+    t_exact = np.where((roots > 0.0) & (disc2 >= 0.0)[:, None], roots, np.inf).min(axis=1)
+    real = np.isfinite(t_exact)
+    p = o + np.where(real, t_exact, 0.0)[:, None] * d
+    inside = real & (np.abs(p[:, :2] - 16.0).max(axis=1) < 12.0)
+    assert inside.sum() > 300
+    assert hit.hit[inside].all()
+    np.testing.assert_allclose(hit.t[inside], t_exact[inside], rtol=0.0, atol=1e-9)
+
+
+def test_cone_grouped_march_gives_the_same_hits(rng):
+    # groups of 4 rays within a chord of 1e-3 of their first one (a pixel's
+    # samples): the cone start is a safe lower bound, so the hits are the same as
+    # ray by ray (to the refinement's round-off) where the march's minimum steps do
+    # not come into play (near field, smooth field)
+    s = _separable_surface()
+    base = _rays(rng, 300, min_down=0.3)
+    jitter = rng.normal(size=(300, 4, 3)) * 2e-4
+    jitter[:, 0] = 0.0
+    d = base[:, None, :] + jitter
+    d /= np.linalg.norm(d, axis=2, keepdims=True)
+    chord = np.linalg.norm(d - d[:, :1], axis=2).max()
+    d = d.reshape(-1, 3)
+    o = np.array([1.0, 2.0, 3.0])
+    one = intersect_march(o, d, s)
+    four = intersect_march(o, d, s, group=4, group_chord=chord)
+    assert one.hit.all() and four.hit.all()
+    np.testing.assert_allclose(four.t, one.t, atol=1e-9)
+    assert four.steps < one.steps
+
+
+def test_renderer_pixel_samples_lie_within_the_cone_chord():
+    # the renderer groups a pixel's spp samples with chord sqrt(2) * pixel angle:
+    # check that bound on a wide-angle camera at the image centre and corners
+    from marineopt.render.camera import PinholeCamera
+    from marineopt.render.renderer import tile_directions
+
+    cam = PinholeCamera.looking(np.array([0.0, 0.0, 5.0]), np.array([1.0, 0.0, -0.3]),
+                                fov_deg=100.0, width=64, height=48)
+    d = tile_directions(cam, 7, 16, 0, 0, cam.height).reshape(cam.height, cam.width, 16, 3)
+    chord = np.linalg.norm(d - d[:, :, :1], axis=3).max()
+    assert chord <= np.sqrt(2.0) * cam.pixel_angle_rad
+    assert chord > 0.5 * cam.pixel_angle_rad       # the bound is not vacuous
 
 
 def test_march_hits_lie_on_surface_and_are_first(rng):

@@ -148,17 +148,44 @@ def test_water_xyz_table_matches_eq6(depth, rng):
                                rtol=1e-12, atol=0)
 
 
-def test_render_bytes_do_not_depend_on_threads(monkeypatch):
-    # tiles write their own rows and seed their own jitter: 1 thread and 2 threads
-    # must give the same frame, bit for bit
+def test_render_bytes_do_not_depend_on_workers(monkeypatch):
+    # tiles return their own rows and seed their own jitter: inline, 2 forked
+    # processes and 2 threads must give the same frame, bit for bit
     import marineopt.render.renderer as rr
 
     s = parse_scene({"surface": {"size_m": 64.0, "resolution": 64},
                      "render": {"width": 40, "height": 30, "wavelengths": 6, "spp": 4}})
     monkeypatch.setattr(rr, "TILE_RAYS", 512)
-    monkeypatch.setattr(rr, "RENDER_THREADS", 1)
-    one = rr.render_scene(s).xyz
-    monkeypatch.setattr(rr, "RENDER_THREADS", 2)
+    monkeypatch.setattr(rr, "RENDER_WORKERS", 1)
+    one = rr.render_scene(s)
+    assert one.stats["worker_kind"] == "inline"
+    monkeypatch.setattr(rr, "RENDER_WORKERS", 2)
     two = rr.render_scene(s)
-    assert two.stats["threads"] == 2
-    np.testing.assert_array_equal(one, two.xyz)
+    assert two.stats["workers"] == 2 and two.stats["worker_kind"] == "processes"
+    np.testing.assert_array_equal(one.xyz, two.xyz)
+    monkeypatch.setattr(rr, "_ForkedPool", rr._ThreadPool)
+    threads = rr.render_scene(s)
+    assert threads.stats["worker_kind"] == "threads"
+    np.testing.assert_array_equal(one.xyz, threads.xyz)
+
+
+def test_failing_tile_in_a_worker_process_raises_in_the_parent():
+    import marineopt.render.renderer as rr
+
+    def boom(item):
+        if item == 3:
+            raise ValueError("tile 3 failed")
+        return item
+
+    pool = rr.tile_pool(boom, 6, workers=2)
+    try:
+        with pytest.raises(ValueError, match="tile 3 failed"):
+            list(pool.map(range(6)))
+    finally:
+        pool.close()
+    # the pool lock is released: a second pool can be made
+    pool = rr.tile_pool(lambda i: i * i, 4, workers=2)
+    try:
+        assert list(pool.map(range(4))) == [0, 1, 4, 9]
+    finally:
+        pool.close()

@@ -34,6 +34,8 @@ References
 .. [3] J. C. Hart, "Sphere tracing: a geometric method for the antialiased ray
    tracing of implicit surfaces," The Visual Computer 12(10), 527-545, 1996,
    :doi:`10.1007/s003710050084` (Lipschitz-bounded steps).
+.. [4] J. Amanatides, "Ray tracing with cones," Computer Graphics (Proc.
+   SIGGRAPH) 18(3), 129-135, 1984, :doi:`10.1145/964965.808589`.
 """
 
 from __future__ import annotations
@@ -56,6 +58,10 @@ __all__ = [
     "intersect_mesh",
     "intersect_plane",
 ]
+
+#: The march's minimum step along the ray's dominant horizontal axis, in cells
+#: (and in pixel footprints, where the footprint is larger). [unitless]
+MIN_STEP_CELLS = 0.5
 
 #: Moment channels of the mip pyramid.
 _CH_SX, _CH_SY, _CH_SXX, _CH_SYY, _CH_SXY, _CH_FOAM = range(6)
@@ -321,19 +327,6 @@ class Hit(NamedTuple):
     steps: int
 
 
-def _consts_of(active, r, ou64, ov64, d, oz, t0, cell, f32):
-    """The float32 constant block (rows 0-5 of the march's) of rays ``r`` of ``active``."""
-    idx = active[r]
-    k = np.empty((6, r.size), dtype=f32)
-    k[0] = ou64[r]
-    k[1] = ov64[r]
-    k[2] = d[idx, 0] / cell
-    k[3] = d[idx, 1] / cell
-    k[4] = oz[idx] + t0[r] * d[idx, 2]
-    k[5] = d[idx, 2]
-    return k
-
-
 def _cell_index(u, v, mask: int, shift: int):
     """Flat index of the periodic cell holding (u, v) [cells] and the fractions inside it."""
     fu = np.floor(u)
@@ -347,33 +340,85 @@ def _cell_index(u, v, mask: int, shift: int):
     return idx, u - fu, v - fv
 
 
-def _f_and_slope32(k, s, table, mask: int, shift: int):
-    """float32 f(s) = z0 + s dz - h and its derivative along rays with constants ``k``."""
-    f32 = np.float32
-    u = k[2] * s + k[0]
-    v = k[3] * s + k[1]
-    idx, fu, fv = _cell_index(u, v, mask, shift)
-    c = table.take(idx).view(f32).reshape(-1, 4)
-    dh_du = c[:, 1] + c[:, 3] * fv
-    h = c[:, 0] + fu * dh_du + c[:, 2] * fv
-    dh_dv = c[:, 2] + c[:, 3] * fu
-    f = k[4] + s * k[5] - h
-    fd = k[5] - dh_du * k[2] - dh_dv * k[3]
-    # inside a bilinear cell f is quadratic along the ray: f'' = -2 D du dv
-    fdd = (f32(-2.0) * c[:, 3]) * (k[2] * k[3])
-    return f, fd, fdd
+def _refine64(z0, dz, u0, v0, du, dv, lo, hi, flo, fhi, surface, mask: int, shift: int,
+              iters: int):
+    """First-crossing distances in float64 on the exact bilinear field, from march brackets.
 
+    Inside one bilinear cell, f(s) = z0 + s dz - h(u0 + s du, v0 + s dv) is exactly
+    quadratic in s, f + f' x + f'' x^2 / 2 with f'' = -2 D du dv (D the cell's
+    bilinear cross term). Each iteration evaluates f, f' and f'' at the current
+    point from one pair of gathers and takes the quadratic's root nearest along
+    the descent (the stable form -2 f / (f' - sqrt(disc))). A root inside the
+    same cell is the field's exact crossing there (to float64 round-off), so
+    that ray is done (it may lie just outside [lo, hi], whose float32 signs can
+    be wrong by round-off next to a root); otherwise the bracket is shrunk by
+    the sign of f and the next point is the quadratic's root if it stays inside
+    the bracket, else false position, Illinois-modified so that it cannot stall
+    on one end point. Most rays finish in the first iteration.
 
-def _f_and_slope64(z0, dz, u, v, du, dv, s, surface, mask: int, shift: int):
-    """float64 f = z0 + s dz - h(u, v) and df/ds on the exact bilinear field (one pair of gathers)."""
+    Parameters: per-bracket float64 arrays; ``u0, v0`` [cells] and ``z0`` [m] at
+    s = 0, ``du, dv`` [cells/m], ``dz`` [unitless]; ``lo < hi`` [m] with
+    ``flo > 0 >= fhi`` [m]. Returns s [m].
+    """
     ab, cd = surface.cell_table64()
-    idx, fu, fv = _cell_index(u, v, mask, shift)
-    c0 = ab.take(idx).view(np.float64).reshape(-1, 2)
-    c1 = cd.take(idx).view(np.float64).reshape(-1, 2)
-    dh_du = c0[:, 1] + c1[:, 1] * fv
-    dh_dv = c1[:, 0] + c1[:, 1] * fu
-    h = c0[:, 0] + fu * dh_du + c1[:, 0] * fv
-    return z0 + s * dz - h, dz - dh_du * du - dh_dv * dv
+    lo = lo.astype(np.float64)
+    hi = hi.astype(np.float64)
+    flo = flo.astype(np.float64)
+    fhi = fhi.astype(np.float64)
+    out = np.empty(lo.size)
+    pos = np.arange(lo.size)
+    side = np.zeros(lo.size, dtype=np.int8)   # end point replaced last: -1 hi, +1 lo
+    denom = flo - fhi
+    s = lo + flo / np.where(denom > 0.0, denom, 1.0) * (hi - lo)
+    eps = 1e-9
+    for it in range(iters):
+        u = u0 + s * du
+        v = v0 + s * dv
+        idx, fu, fv = _cell_index(u, v, mask, shift)
+        c0 = ab.take(idx).view(np.float64).reshape(-1, 2)
+        c1 = cd.take(idx).view(np.float64).reshape(-1, 2)
+        dcross = c1[:, 1]
+        dh_du = c0[:, 1] + dcross * fv
+        dh_dv = c1[:, 0] + dcross * fu
+        f = z0 + s * dz - (c0[:, 0] + fu * dh_du + c1[:, 0] * fv)
+        fd = dz - dh_du * du - dh_dv * dv
+        fdd = -2.0 * dcross * (du * dv)
+        disc = fd * fd - 2.0 * fdd * f
+        good = (fd < 0.0) & (disc >= 0.0)
+        den = np.where(good, fd - np.sqrt(np.where(good, disc, 0.0)), -1.0)
+        x = -2.0 * f / den
+        s_new = s + x
+        fu_new = fu + du * x
+        fv_new = fv + dv * x
+        exact = (good & (fu_new >= -eps) & (fu_new <= 1.0 + eps)
+                 & (fv_new >= -eps) & (fv_new <= 1.0 + eps))
+        if it == iters - 1:
+            out[pos] = np.where(exact, s_new, s)
+            break
+        # a collapsed bracket without an in-cell root: the float32 march's signs
+        # disagreed with float64's by round-off, and s is the crossing to ~1e-5 cell
+        done = exact | (hi - lo <= 1e-9 * np.maximum(hi, 1.0))
+        di = np.flatnonzero(done)
+        out[pos.take(di)] = np.where(exact, s_new, s).take(di)
+        ki = np.flatnonzero(~done)
+        if ki.size == 0:
+            break
+        (pos, z0, dz, u0, v0, du, dv, lo, hi, flo, fhi, s, f, s_new, good, side) = (
+            a.take(ki) for a in (pos, z0, dz, u0, v0, du, dv, lo, hi, flo, fhi, s, f, s_new,
+                                 good, side))
+        # Illinois: an end point kept twice in a row has its f halved, so false
+        # position does not stall on one side
+        below = f <= 0.0
+        hi = np.where(below, s, hi)
+        fhi = np.where(below, f, np.where(side > 0, 0.5 * fhi, fhi))
+        lo = np.where(below, lo, s)
+        flo = np.where(below, np.where(side < 0, 0.5 * flo, flo), f)
+        side = np.where(below, -1, 1).astype(np.int8)
+        denom = flo - fhi
+        secant = lo + flo / np.where(denom > 0.0, denom, 1.0) * (hi - lo)
+        inside = good & (s_new > lo) & (s_new < hi)
+        s = np.where(inside, s_new, secant)
+    return out
 
 
 def _finish(origin: FloatArray, d: FloatArray, hit: np.ndarray, t: FloatArray, steps: int) -> Hit:
@@ -406,7 +451,8 @@ def intersect_plane(origin: FloatArray, d: FloatArray, surface: PeriodicSurface 
 
 def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface, *,
                     pixel_angle_rad: float = 0.0, max_steps: int = 256, refine_steps: int = 10,
-                    t_min: float = 0.0) -> Hit:
+                    t_min: float = 0.0, group: int = 1, group_chord: float = 0.0,
+                    cone_steps: int = 8) -> Hit:
     r"""Rays against the tiled bilinear height field by slope-bounded marching.
 
     With :math:`f(t) = o_z + t d_z - \eta(o_{xy} + t d_{xy})` and the field's
@@ -414,8 +460,10 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
     :math:`f / (|d_z| + S |d_{xy}|)` cannot pass the first root [3]_. Steps are
     never shorter than half a cell or half the pixel's footprint (whichever is
     longer) along the ray's dominant axis, so no ray stalls beside a slope and
-    grazing rays take O(log distance) steps; a crossing is then bracketed and
-    refined by Illinois false position and a final linear interpolation.
+    grazing rays take O(log distance) steps. The march runs in float32; the
+    bracket around a crossing is then solved in float64 on the exact bilinear
+    field (:func:`_refine64`: the cell's quadratic along the ray, which is exact
+    when its root lies in that cell).
 
     Parameters
     ----------
@@ -430,6 +478,14 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
         Iteration caps of the march and of the bracket refinement. [unitless]
     t_min : float
         Start distance (for secondary rays leaving the surface). [m]
+    group, group_chord, cone_steps : int, float, int
+        With one origin, rays come in groups of ``group`` consecutive rays whose
+        unit directions lie within ``group_chord`` (Euclidean distance) of the
+        group's first one, which the caller guarantees (the renderer passes a
+        pixel's samples): each group's bounding cone is first marched
+        ``cone_steps`` Lipschitz steps, and its rays start where it stopped. The
+        cone start is safe, so the hits do not depend on the grouping except
+        through the march's minimum steps. [unitless]
 
     Returns
     -------
@@ -437,56 +493,81 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
     """
     d = np.asarray(d, dtype=float)
     m = d.shape[0]
-    origin = np.broadcast_to(np.asarray(origin, dtype=float), d.shape)
+    origin = np.asarray(origin, dtype=float)
     hit = np.zeros(m, dtype=bool)
     t_out = np.zeros(m)
-    dz = d[:, 2]
-    dxy = np.hypot(d[:, 0], d[:, 1])
-    oz = origin[:, 2]
     h_lo, h_hi = surface.h_min, surface.h_max
-    # Parametric range where the ray is inside the slab [h_min, h_max] (level rays
-    # that start above the slab never come down to it).
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        inv = 1.0 / dz
-        down = dz < 0.0
-        t_enter = np.where(down, np.maximum(t_min, (oz - h_hi) * -inv), t_min)
-        t_exit = np.where(down, (oz - h_lo) * -inv,
-                          np.where(dz > 0.0, (h_hi - oz) * inv,
-                                   np.where(oz > h_hi, -np.inf, np.inf)))
-    active = np.nonzero(t_exit >= t_enter)[0]
+    dz = d[:, 2]
+    if origin.ndim == 1 and origin[2] >= h_hi and t_min <= 0.0:
+        # One origin above the slab [h_min, h_max] (primary rays): exactly the
+        # descending rays enter it, at (oz - h_max) / -dz.
+        active = np.flatnonzero(dz < 0.0)
+        inv = -1.0 / dz.take(active)
+        t0 = (origin[2] - h_hi) * inv
+        t_exit = (origin[2] - h_lo) * inv
+    else:
+        # Parametric range where the ray is inside the slab (level rays that start
+        # above the slab never come down to it).
+        oz = np.broadcast_to(origin, d.shape)[:, 2]
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            inv = 1.0 / dz
+            down = dz < 0.0
+            t_enter = np.where(down, np.maximum(t_min, (oz - h_hi) * -inv), t_min)
+            t_exit = np.where(down, (oz - h_lo) * -inv,
+                              np.where(dz > 0.0, (h_hi - oz) * inv,
+                                       np.where(oz > h_hi, -np.inf, np.inf)))
+        active = np.flatnonzero(t_exit >= t_enter)
+        t0 = t_enter.take(active)
+        t_exit = t_exit.take(active)
     cell = surface.cell_m
     n = surface.resolution
     # The march runs in float32 relative to each ray's slab entry t0 (positions in
     # cells reduced modulo the period, heights relative to the entry height, so the
     # float32 values stay small), one gather per lookup from the per-cell bilinear
     # coefficient table; the bracket it finds is refined in float64 below.
-    t0 = t_enter[active]
-    da = d.take(active, axis=0)
-    oa = origin.take(active, axis=0) if origin.strides[0] else origin[0]
-    ou64 = (oa[..., 0] - surface.x0_m) / cell + t0 * da[:, 0] * (1.0 / cell)
-    ov64 = (oa[..., 1] - surface.y0_m) / cell + t0 * da[:, 1] * (1.0 / cell)
-    np.mod(ou64, n, out=ou64)
-    np.mod(ov64, n, out=ov64)
-    dz_a = da[:, 2]
+    dx_a, dy_a, dz_a = (d[:, i].take(active) for i in range(3))
+    if origin.ndim == 1:
+        ox, oy, oz_a = origin
+    else:
+        origin = np.broadcast_to(origin, d.shape)
+        ox, oy, oz_a = (origin[:, i].take(active) for i in range(3))
+    du = dx_a * (1.0 / cell)
+    dv = dy_a * (1.0 / cell)
+    ou64 = t0 * du
+    ou64 += (ox - surface.x0_m) / cell
+    ov64 = t0 * dv
+    ov64 += (oy - surface.y0_m) / cell
+    for w in (ou64, ov64):  # w mod n (floor-based: np.mod is several times slower)
+        w -= n * np.floor(w * (1.0 / n))
     adz = np.abs(dz_a)
-    dxy_a = dxy[active]
-    inv_dom = 0.5 / np.maximum(dxy_a, adz)
+    # |d_xy| of the unit direction (sqrt(1 - dz^2): hypot is several times slower;
+    # it only scales step bounds, so its rounding near dz = +-1 does not matter)
+    dxy_a = np.sqrt(np.maximum(1.0 - dz_a * dz_a, 0.0))
+    inv_dom = MIN_STEP_CELLS / np.maximum(dxy_a, adz)
     foot = pixel_angle_rad / np.maximum(adz, 1e-12)
     f32 = np.float32
     # per-ray constants, rows of one (K, M) float32 block so compaction is one gather
     consts = np.empty((10, active.size), dtype=f32)
     consts[0] = ou64
     consts[1] = ov64
-    consts[2] = da[:, 0] * (1.0 / cell)
-    consts[3] = da[:, 1] * (1.0 / cell)
-    z0_64 = oa[..., 2] + t0 * dz_a
+    consts[2] = du
+    consts[3] = dv
+    z0_64 = t0 * dz_a
+    z0_64 += oz_a
     consts[4] = z0_64
     consts[5] = dz_a
-    consts[6] = 1.0 / (adz + surface.max_slope * dxy_a)
-    consts[7] = cell * inv_dom                      # minimum step: max(c7, c8 + s c9)
-    consts[8] = t0 * foot * inv_dom
-    consts[9] = foot * inv_dom
-    sexit = (t_exit[active] - t0).astype(f32)
+    lip = surface.max_slope * dxy_a
+    lip += adz
+    np.divide(1.0, lip, out=consts[6], casting="same_kind")
+    inv_dom *= cell                                  # minimum step: max(c7, c8 + s c9)
+    consts[7] = inv_dom
+    foot *= inv_dom
+    foot *= 1.0 / cell
+    consts[9] = foot
+    foot *= t0
+    consts[8] = foot
+    sexit = t_exit - t0
+    sexit = sexit.astype(f32)
     table = surface.cell_table()
     shift = int(n).bit_length() - 1
     mask = n - 1
@@ -523,19 +604,66 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
 
     rid = np.arange(active.size, dtype=np.int64)   # position in ``active``
     s_cur = np.zeros(active.size, dtype=f32)
+    if group > 1 and origin.ndim == 1 and m % group == 0 and active.size:
+        # Cone tracing [4]_: the rays of a group (a pixel's samples) leave one origin
+        # o, and the caller guarantees |d_i - c| <= r for c the group's first
+        # direction, so o + t d_i and o + t c are at most t r apart and each member's
+        # height above the field is at least f_c(t) - (1 + S) r t: the height of the
+        # "virtual ray" (c_x, c_y, c_z - (1 + S) r) above the field. That ray is
+        # marched with Lipschitz steps only (each one safe) from where the steepest
+        # member could first enter the slab, and every member starts where it
+        # stopped: one lookup per group instead of one per ray for most of the descent.
+        g = m // group
+        c = d[::group]
+        gi = np.flatnonzero(c[:, 2] < -group_chord)      # groups whose members all descend
+        if gi.size:
+            c = c.take(gi, axis=0)
+            dzv = c[:, 2] - (1.0 + surface.max_slope) * group_chord
+            # no member descends faster than -c_z + r, so none enters the slab earlier
+            tg = np.maximum(origin[2] - h_hi, 0.0) / (group_chord - c[:, 2])
+            kg = np.empty((6, gi.size), dtype=f32)
+            ug = tg * c[:, 0] + (origin[0] - surface.x0_m)
+            ug *= 1.0 / cell
+            vg = tg * c[:, 1] + (origin[1] - surface.y0_m)
+            vg *= 1.0 / cell
+            for w in (ug, vg):
+                w -= n * np.floor(w * (1.0 / n))
+            kg[0] = ug
+            kg[1] = vg
+            kg[2] = c[:, 0] * (1.0 / cell)
+            kg[3] = c[:, 1] * (1.0 / cell)
+            kg[4] = origin[2] + tg * dzv
+            kg[5] = dzv
+            inv_lip = (1.0 / (surface.max_slope * np.hypot(c[:, 0], c[:, 1]) - dzv)).astype(f32)
+            # float32 rounding of f is ~1e-5 m (positions to ~6e-8 of a few hundred
+            # cells): each step keeps a margin of 1e-4 cell above it
+            margin = f32(1e-4 * cell)
+            sg = np.zeros(gi.size, dtype=f32)
+            for _ in range(cone_steps):
+                fg = f_at(kg, sg)
+                fg -= margin
+                np.maximum(fg, f32(0.0), out=fg)
+                fg *= inv_lip
+                sg += fg
+            tstart = np.zeros(g)
+            tstart[gi] = tg + sg
+            s_cur = np.repeat(tstart, group).take(active)
+            s_cur -= t0
+            np.maximum(s_cur, 0.0, out=s_cur)
+            s_cur = s_cur.astype(f32)
+            np.minimum(s_cur, sexit, out=s_cur)
     f_cur = f_at(consts, s_cur)
     # Rays that start below the surface (never for a camera above the waves).
     start_below = f_cur <= 0.0
     if np.any(start_below):
         hit[active[start_below]] = True
-        t_out[active[start_below]] = t0[start_below]
+        t_out[active[start_below]] = t0[start_below] + s_cur[start_below]
         keep = ~start_below
         ki = np.flatnonzero(keep)
         rid, consts, sexit, s_cur, f_cur = (rid.take(ki), consts.take(ki, axis=1),
                                             sexit.take(ki), s_cur.take(ki), f_cur.take(ki))
     br: list[tuple[np.ndarray, ...]] = []
     tol = 1e-6 * max(cell, 1e-9)
-    tol32 = f32(max(tol, 2e-5 * max(cell, 1e-9)))
     tol_march = f32(tol)  # a ray this close above the field without crossing is a hit
     live = np.ones(rid.size, dtype=bool)
     n_live = rid.size
@@ -584,69 +712,14 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
         r = rid[live]
         dz_l = dz_a[r]
         est = np.minimum(t0[r] + s_cur[live] + f_cur[live] / np.maximum(np.abs(dz_l), 1e-12),
-                         t_exit[active[r]])
+                         t_exit[r])
         hit[active[r]] = dz_l < 0.0
         t_out[active[r]] = est
     if br:
         r, lo, hi, flo, fhi = (np.concatenate(c) for c in zip(*br))
         idx = active[r]
-        kb = _consts_of(active, r, ou64, ov64, d, oz, t0, cell, f32)
-        # 1. Safeguarded Newton in float32 on the bracket [lo, hi] (f(lo) > 0 >= f(hi)):
-        #    the gathered cell coefficients give f' exactly; a step that leaves the
-        #    bracket (or a non-descending f') falls back to false position, and the
-        #    bracket shrinks every iteration, so it converges like Newton near the
-        #    root and never worse than false position.
-        s_res = np.empty(r.size, dtype=f32)
-        pos = np.arange(r.size)
-        denom = flo - fhi
-        sm = lo + flo / np.where(denom > 0.0, denom, f32(1.0)) * (hi - lo)
-        for _ in range(refine_steps):
-            fm, fd, fdd = _f_and_slope32(kb, sm, table, mask, shift)
-            conv = np.abs(fm) < tol32
-            ci = np.flatnonzero(conv)
-            if ci.size:
-                s_res[pos.take(ci)] = sm.take(ci)
-                ki = np.flatnonzero(~conv)
-                if ki.size == 0:
-                    pos = ki
-                    break
-                kb = kb.take(ki, axis=1)
-                pos, lo, hi, flo, fhi, sm, fm, fd, fdd = (
-                    x.take(ki) for x in (pos, lo, hi, flo, fhi, sm, fm, fd, fdd))
-            below = fm <= 0.0
-            hi = np.where(below, sm, hi)
-            fhi = np.where(below, fm, fhi)
-            lo = np.where(below, lo, sm)
-            flo = np.where(below, flo, fm)
-            # the root of the cell's quadratic f + f' x + f'' x^2 / 2 (exact while the
-            # root lies in the same cell; the stable form -2 f / (f' - sqrt(disc)) for
-            # f' < 0), Newton's step where the discriminant is negative
-            disc = fd * fd - f32(2.0) * fdd * fm
-            root = np.sqrt(np.maximum(disc, f32(0.0)))
-            den = np.where(disc >= 0.0, fd - root, fd)
-            newton = sm - f32(2.0) * fm / np.where(den < 0.0, den, f32(-1.0))
-            newton = np.where(disc >= 0.0, newton, sm - fm / np.where(fd < 0.0, fd, f32(-1.0)))
-            denom = flo - fhi
-            secant = lo + flo / np.where(denom > 0.0, denom, f32(1.0)) * (hi - lo)
-            inside = (fd < 0.0) & (newton > lo) & (newton < hi)
-            sm = np.where(inside, newton, secant)
-        if pos.size:
-            s_res[pos] = sm
-        # 2. One Newton step in float64 on the exact bilinear field from the float32
-        #    root (|f| < 2e-5 cell: the quadratic error term is ~1e-10 m inside a
-        #    cell), kept inside the float32 march's bracket.
-        lo64 = np.concatenate([c[1] for c in br]).astype(float)
-        hi64 = np.concatenate([c[2] for c in br]).astype(float)
-        sr = s_res.astype(float)
-        da_r = da.take(r, axis=0)
-        du = da_r[:, 0] * (1.0 / cell)
-        dv = da_r[:, 1] * (1.0 / cell)
-        dz_b = da_r[:, 2]
-        fval, fd = _f_and_slope64(z0_64.take(r), dz_b, ou64.take(r) + sr * du,
-                                  ov64.take(r) + sr * dv, du, dv, sr, surface, mask, shift)
-        ok = fd < 0.0
-        sr = np.where(ok, sr - fval / np.where(ok, fd, -1.0), sr)
-        np.clip(sr, lo64, hi64, out=sr)
+        sr = _refine64(z0_64.take(r), dz_a.take(r), ou64.take(r), ov64.take(r), du.take(r),
+                       dv.take(r), lo, hi, flo, fhi, surface, mask, shift, refine_steps)
         hit[idx] = True
         t_out[idx] = t0[r] + sr
     return _finish(origin, d, hit, t_out, steps)
@@ -740,12 +813,14 @@ def intersect_mesh(origin: FloatArray, d: FloatArray, surface: PeriodicSurface, 
 
 
 def intersect(method: str, origin: FloatArray, d: FloatArray, surface: PeriodicSurface, *,
-              pixel_angle_rad: float = 0.0) -> Hit:
-    """Dispatch to :func:`intersect_plane`, :func:`intersect_march` or :func:`intersect_mesh`."""
+              pixel_angle_rad: float = 0.0, group: int = 1, group_chord: float = 0.0) -> Hit:
+    """Dispatch to :func:`intersect_plane`, :func:`intersect_march` (``group`` and
+    ``group_chord``: see there) or :func:`intersect_mesh`."""
     if method == "plane":
         return intersect_plane(origin, d, surface)
     if method == "march":
-        return intersect_march(origin, d, surface, pixel_angle_rad=pixel_angle_rad)
+        return intersect_march(origin, d, surface, pixel_angle_rad=pixel_angle_rad, group=group,
+                               group_chord=group_chord)
     if method == "mesh":
         return intersect_mesh(origin, d, surface)
     raise ValueError(f"intersection method {method!r} is not one of plane, march, mesh")

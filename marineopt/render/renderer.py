@@ -5,14 +5,25 @@ bounded at any resolution (only the float32 XYZ frame is kept whole, for the
 global auto exposure). Multisampling jitters sample positions inside each
 pixel with a generator seeded by the scene's seed and the tile, so the same
 scene gives the same bytes.
+
+Tiles run in :data:`RENDER_WORKERS` forked worker processes where the platform
+can fork (a thread pool elsewhere). Threads were measured to give only
+1.1-1.3x on 2 cores: the marcher's NumPy passes over a tile's ~32k rays are
+short enough that the GIL, taken between them, serialises the threads, while
+two processes reach 1.7-1.8x (``benchmarks/RESULTS.md``). The children inherit
+the scene, the lighting tables and the surface by fork (copy on write) and send
+back only each tile's float32 XYZ rows.
 """
 
 from __future__ import annotations
 
 import functools
+import math
+import multiprocessing
 import os
+import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -25,14 +36,97 @@ from marineopt.render.plan import RenderPlan, plan_scene
 from marineopt.render.shade import build_lighting, mean_facet, shade_sea, shade_sky
 from marineopt.render.surface import periodic_surface, surface_for_scene
 
-__all__ = ["TILE_RAYS", "RenderResult", "render_scene", "display_srgb"]
+__all__ = ["RENDER_WORKERS", "TILE_RAYS", "RenderResult", "display_srgb", "render_scene",
+           "tile_directions", "tile_pool", "tile_rows"]
 
 #: Rays per tile (bounds the working memory: about 2 kB per ray at 16 wavelengths).
 TILE_RAYS = 1 << 15
 
-#: Threads that render tiles concurrently (the CPUs this process may run on, at most 8).
-RENDER_THREADS = max(1, min(8, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+#: Workers that render tiles concurrently (the CPUs this process may run on, at most 8).
+RENDER_WORKERS = max(1, min(8, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
                             else (os.cpu_count() or 1)))
+
+#: The tile function the forked workers run (set by :func:`tile_pool` before it forks).
+_TILE_JOB: Callable[[Any], Any] | None = None
+_POOL_LOCK = threading.Lock()
+
+
+def _run_tile(item):
+    return _TILE_JOB(item)
+
+
+class _ForkedPool:
+    """A fork-based process pool that runs one tile function (see :func:`tile_pool`)."""
+
+    kind = "processes"
+
+    def __init__(self, fn: Callable[[Any], Any], workers: int):
+        global _TILE_JOB
+        _POOL_LOCK.acquire()
+        _TILE_JOB = fn
+        try:
+            self._pool = ProcessPoolExecutor(max_workers=workers,
+                                             mp_context=multiprocessing.get_context("fork"))
+            # fork now, while _TILE_JOB is this function
+            list(self._pool.map(int, range(workers)))
+        except BaseException:
+            _TILE_JOB = None
+            _POOL_LOCK.release()
+            raise
+
+    def map(self, items):
+        return self._pool.map(_run_tile, items)
+
+    def close(self) -> None:
+        global _TILE_JOB
+        try:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+        finally:
+            _TILE_JOB = None
+            _POOL_LOCK.release()
+
+
+class _ThreadPool:
+    kind = "threads"
+
+    def __init__(self, fn: Callable[[Any], Any], workers: int):
+        self._fn = fn
+        self._pool: Executor = ThreadPoolExecutor(max_workers=workers)
+
+    def map(self, items):
+        return self._pool.map(self._fn, items)
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class _Inline:
+    kind = "inline"
+
+    def __init__(self, fn: Callable[[Any], Any], workers: int = 1):
+        self._fn = fn
+
+    def map(self, items):
+        return map(self._fn, items)
+
+    def close(self) -> None:
+        pass
+
+
+def tile_pool(fn: Callable[[Any], Any], n_items: int, *, workers: int | None = None):
+    """A pool that maps ``fn`` over ``n_items`` work items on the render workers.
+
+    Forked processes (``fn`` and everything it refers to are inherited, not
+    pickled; its results are pickled back) where the platform can fork and more
+    than one worker is useful, else a thread pool, else inline. Returns an object
+    with ``map(items)`` (results in order) and ``close()``.
+    """
+    workers = max(1, min(RENDER_WORKERS if workers is None else workers, n_items))
+    if workers == 1:
+        return _Inline(fn)
+    if "fork" in multiprocessing.get_all_start_methods():
+        return _ForkedPool(fn, workers)
+    return _ThreadPool(fn, workers)
 
 #: Scale of the pixel footprint used to filter the slopes (1 = the pixel; 0 would
 #: point-sample the slope field and alias in the far field: tests use it to show that).
@@ -53,9 +147,10 @@ class RenderResult:
         Absolute CIE XYZ (Y in cd m^-2).
     plan : RenderPlan
     stats : dict
-        Timings [s], ray counts, marching steps, threads used. ``seconds_intersect``
-        and ``seconds_shade`` are summed over the tiles, so with several threads
-        they add up the threads' time (more than the wall clock).
+        Timings [s], ray counts, marching steps, the workers used (``workers``,
+        ``worker_kind``: processes, threads or inline). ``seconds_intersect`` and
+        ``seconds_shade`` are summed over the tiles, so with several workers they
+        add up the workers' time (more than the wall clock).
     """
 
     xyz: np.ndarray
@@ -99,60 +194,75 @@ def render_scene(scene, *, plan: RenderPlan | None = None,
     spp = plan.spp
     effects = {k: plan.enabled(k) for k in plan.effects}
     xyz = np.zeros((h, w, 3), dtype=np.float32)
-    rows_per_tile = max(1, TILE_RAYS // max(1, w * spp))
     pix = cam.pixel_angle_rad
     stats = {"rays_primary": 0, "rays_occlusion": 0, "march_steps_max": 0,
              "seconds_intersect": 0.0, "seconds_shade": 0.0}
     def one_tile(item):
-        tile, r0 = item
-        r1 = min(h, r0 + rows_per_tile)
-        jj, ii = np.mgrid[r0:r1, 0:w]
-        ii = np.repeat(ii.ravel(), spp).astype(float)
-        jj = np.repeat(jj.ravel(), spp).astype(float)
-        if spp > 1:
-            rng = np.random.default_rng([scene.surface.seed, tile])
-            # Stratified jitter on a sqrt(spp) grid when spp is a square, else uniform.
-            k = int(round(spp ** 0.5))
-            if k * k == spp:
-                s = np.tile(np.arange(spp), ii.size // spp)
-                ox = ((s % k) + rng.random(ii.size)) / k
-                oy = ((s // k) + rng.random(ii.size)) / k
-            else:
-                ox, oy = rng.random(ii.size), rng.random(ii.size)
-        else:
-            ox = oy = np.full(ii.size, 0.5)
-        d = cam.ray_directions(ii + ox, jj + oy)
+        tile, r0, r1 = item
+        d = tile_directions(cam, scene.surface.seed, spp, tile, r0, r1)
         tstats = {"rays_primary": 0, "rays_occlusion": 0, "march_steps_max": 0,
                   "seconds_intersect": 0.0, "seconds_shade": 0.0}
-        tile_xyz = _trace(scene, plan, effects, lighting, psurf, cam.position, d, pix, tstats)
+        tile_xyz = _trace(scene, plan, effects, lighting, psurf, cam.position, d, pix, tstats,
+                          group=spp)
         if spp > 1:
             tile_xyz = tile_xyz.reshape(-1, spp, 3).mean(axis=1)
-        xyz[r0:r1] = tile_xyz.reshape(r1 - r0, w, 3)
-        return r1 - r0, tstats
+        return r0, r1, tile_xyz.reshape(r1 - r0, w, 3).astype(np.float32), tstats
 
-    # Tiles run on a thread pool (NumPy releases the GIL inside its large array
-    # operations); each tile writes its own rows and keeps its own statistics, and
-    # the jitter of tile k is seeded by (seed, k), so the bytes do not depend on
-    # the number of threads or their timing.
-    tiles = list(enumerate(range(0, h, rows_per_tile)))
-    workers = max(1, min(RENDER_THREADS, len(tiles)))
-    pool = ThreadPoolExecutor(max_workers=workers) if workers > 1 else None
+    # Tiles run on the render workers (tile_pool); each tile returns its own rows
+    # and statistics, and the jitter of tile k is seeded by (seed, k), so the
+    # bytes do not depend on the number of workers or their timing.
+    tiles = tile_rows(scene, plan)
+    pool = tile_pool(one_tile, len(tiles))
     try:
-        for rows, tstats in (pool.map(one_tile, tiles) if pool else map(one_tile, tiles)):
+        for r0, r1, tile_xyz, tstats in pool.map(tiles):
+            xyz[r0:r1] = tile_xyz
             for key in ("rays_primary", "rays_occlusion", "seconds_intersect", "seconds_shade"):
                 stats[key] += tstats[key]
             stats["march_steps_max"] = max(stats["march_steps_max"], tstats["march_steps_max"])
             if progress is not None:
-                progress(rows)
+                progress(r1 - r0)
     finally:
-        if pool is not None:
-            pool.shutdown(wait=True, cancel_futures=True)
-    stats["threads"] = workers
+        pool.close()
+    stats["workers"] = max(1, min(RENDER_WORKERS, len(tiles)))
+    stats["worker_kind"] = pool.kind
     stats["seconds_total"] = time.perf_counter() - t0
     stats["seconds_setup"] = t_setup
     stats["surface_max_slope"] = psurf.max_slope
     stats["surface_height_range_m"] = (psurf.h_min, psurf.h_max)
     return RenderResult(xyz, plan, stats)
+
+
+def tile_rows(scene, plan: RenderPlan) -> list[tuple[int, int, int]]:
+    """The render's tiles as ``(tile, first row, end row)``: whole rows, about
+    :data:`TILE_RAYS` rays each at the plan's samples per pixel."""
+    w, h = scene.render.width, scene.render.height
+    rows = max(1, TILE_RAYS // max(1, w * plan.spp))
+    return [(k, r0, min(h, r0 + rows)) for k, r0 in enumerate(range(0, h, rows))]
+
+
+def tile_directions(cam, seed: int, spp: int, tile: int, r0: int, r1: int) -> FloatArray:
+    """Unit primary-ray directions of image rows ``r0:r1``, ``spp`` consecutive samples per pixel.
+
+    One sample at the pixel centre, or, for ``spp > 1``, jittered samples from a
+    generator seeded by ``(seed, tile)``: stratified on a sqrt(spp) grid when
+    spp is a square, else uniform over the pixel. Pixels are in row-major order.
+    """
+    w = cam.width
+    jj, ii = np.mgrid[r0:r1, 0:w]
+    ii = np.repeat(ii.ravel(), spp).astype(float)
+    jj = np.repeat(jj.ravel(), spp).astype(float)
+    if spp > 1:
+        rng = np.random.default_rng([seed, tile])
+        k = int(round(spp ** 0.5))
+        if k * k == spp:
+            s = np.tile(np.arange(spp), ii.size // spp)
+            ox = ((s % k) + rng.random(ii.size)) / k
+            oy = ((s // k) + rng.random(ii.size)) / k
+        else:
+            ox, oy = rng.random(ii.size), rng.random(ii.size)
+    else:
+        ox = oy = np.full(ii.size, 0.5)
+    return cam.ray_directions(ii + ox, jj + oy)
 
 
 @functools.lru_cache(maxsize=4)
@@ -168,10 +278,15 @@ def _periodic_surface_cached(wind, temperatures, surface, waves: bool, choppy: b
     return periodic_surface(scene, surface_for_scene(scene, plan=plan))
 
 
-def _trace(scene, plan, effects, lighting, psurf, origin, d, pix, stats) -> FloatArray:
+def _trace(scene, plan, effects, lighting, psurf, origin, d, pix, stats, *, group: int = 1
+           ) -> FloatArray:
     rad = np.empty((d.shape[0], 3))
     t_a = time.perf_counter()
-    hit = intersect(plan.intersection, origin, d, psurf, pixel_angle_rad=pix)
+    # ``group`` consecutive rays are one pixel's samples: points of one pixel on the
+    # unit-distance image plane are at most sqrt(2) pixel pitches (``pix``) apart, and
+    # the angle (>= the chord) between their directions is at most that distance.
+    hit = intersect(plan.intersection, origin, d, psurf, pixel_angle_rad=pix, group=group,
+                    group_chord=math.sqrt(2.0) * pix)
     t_b = time.perf_counter()
     stats["rays_primary"] += d.shape[0]
     stats["march_steps_max"] = max(stats["march_steps_max"], hit.steps)
@@ -236,7 +351,7 @@ def display_srgb(xyz: np.ndarray, *, ev100: float | None = None,
                                                           tonemap_method=tonemap_method)
 
     starts = range(0, xyz.shape[0], chunk_rows)
-    workers = max(1, min(RENDER_THREADS, len(starts)))
+    workers = max(1, min(RENDER_WORKERS, len(starts)))
     if workers == 1:
         for r0 in starts:
             band(r0)
