@@ -10,6 +10,12 @@ from marineopt.render.intersect import (PeriodicSurface, bilinear_periodic, inte
 L = 16.0
 N = 32
 
+# The march and its in-cell solve run in float32: unit round-off 2^-24 = 6e-8 on
+# cell coordinates of up to a few tens of cells and distances of up to ~30 m is
+# ~2e-6 m here. Hit distances and residuals are held to 1e-5 m: a margin over
+# that round-off, and far below anything visible.
+F32_TOL_M = 1e-5
+
 
 def _separable_surface():
     # h = f(x) + g(y) has zero bilinear twist, so each bilinear cell is planar and
@@ -50,9 +56,9 @@ def test_march_matches_mesh_reference(rng):
     a = intersect_march(o, d, s)
     b = intersect_mesh(o, d, s)
     assert a.hit.all() and b.hit.all()
-    # The refinement solves the cell's quadratic along the ray, exact in the cell;
-    # 1e-6 m is far above round-off and far below anything visible.
-    np.testing.assert_allclose(a.t, b.t, atol=1e-6)
+    # The refinement solves the cell's quadratic along the ray, exact in the cell
+    # up to float32 round-off.
+    np.testing.assert_allclose(a.t, b.t, rtol=0.0, atol=F32_TOL_M)
 
 
 def test_march_is_exact_on_a_twisted_bilinear_field(rng):
@@ -85,14 +91,14 @@ def test_march_is_exact_on_a_twisted_bilinear_field(rng):
     inside = real & (np.abs(p[:, :2] - 16.0).max(axis=1) < 12.0)
     assert inside.sum() > 300
     assert hit.hit[inside].all()
-    np.testing.assert_allclose(hit.t[inside], t_exact[inside], rtol=0.0, atol=1e-9)
+    np.testing.assert_allclose(hit.t[inside], t_exact[inside], rtol=0.0, atol=F32_TOL_M)
 
 
 def test_cone_grouped_march_gives_the_same_hits(rng):
     # groups of 4 rays within a chord of 1e-3 of their first one (a pixel's
     # samples): the cone start is a safe lower bound, so the hits are the same as
-    # ray by ray (to the refinement's round-off) where the march's minimum steps do
-    # not come into play (near field, smooth field)
+    # ray by ray (to float32 round-off) where the march's minimum steps do not
+    # come into play (near field, smooth field)
     s = _separable_surface()
     base = _rays(rng, 300, min_down=0.3)
     jitter = rng.normal(size=(300, 4, 3)) * 2e-4
@@ -105,7 +111,7 @@ def test_cone_grouped_march_gives_the_same_hits(rng):
     one = intersect_march(o, d, s)
     four = intersect_march(o, d, s, group=4, group_chord=chord)
     assert one.hit.all() and four.hit.all()
-    np.testing.assert_allclose(four.t, one.t, atol=1e-9)
+    np.testing.assert_allclose(four.t, one.t, rtol=0.0, atol=F32_TOL_M)
     assert four.steps < one.steps
 
 
@@ -130,8 +136,8 @@ def test_march_hits_lie_on_surface_and_are_first(rng):
     hit = intersect_march(o, d, s)
     p = hit.position
     resid = np.abs(p[:, 2] - s.height_at(p[:, 0], p[:, 1]))
-    # the refinement stops at |f| < 1e-6 cell or after 10 Illinois steps
-    assert hit.hit.all() and resid.max() < 1e-6
+    # the in-cell solve is exact up to float32 round-off
+    assert hit.hit.all() and resid.max() < F32_TOL_M
     # The minimum step (half a cell) may clip a crest thinner than one step: the
     # missed penetration is at most Lipschitz * step / 2 (f > 0 at both ends).
     f = _f_before_hit(o, d, hit.t, s)

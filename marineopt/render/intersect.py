@@ -224,22 +224,6 @@ class PeriodicSurface:
             object.__setattr__(self, "_cell_table", tab)
         return tab
 
-    def cell_table64(self) -> tuple[np.ndarray, np.ndarray]:
-        """The :meth:`cell_table` coefficients in float64 as two complex128 views,
-        ``(A, B)`` and ``(C, D)`` per cell (two 16-byte gathers per lookup)."""
-        tab = self.__dict__.get("_cell_table64")
-        if tab is None:
-            h = self.height
-            h10 = np.roll(h, -1, axis=1)
-            h01 = np.roll(h, -1, axis=0)
-            h11 = np.roll(h10, -1, axis=0)
-            ab = np.stack([h, h10 - h], axis=-1).reshape(-1, 2)
-            cd = np.stack([h01 - h, h11 - h10 - h01 + h], axis=-1).reshape(-1, 2)
-            tab = (np.ascontiguousarray(ab).view(np.complex128).reshape(-1),
-                   np.ascontiguousarray(cd).view(np.complex128).reshape(-1))
-            object.__setattr__(self, "_cell_table64", tab)
-        return tab
-
     def height_at(self, x: FloatArray, y: FloatArray) -> FloatArray:
         """Bilinear height at world positions (tiled periodically). [m]"""
         return bilinear_periodic(self.height, (x - self.x0_m) / self.cell_m,
@@ -340,85 +324,56 @@ def _cell_index(u, v, mask: int, shift: int):
     return idx, u - fu, v - fv
 
 
-def _refine64(z0, dz, u0, v0, du, dv, lo, hi, flo, fhi, surface, mask: int, shift: int,
-              iters: int):
-    """First-crossing distances in float64 on the exact bilinear field, from march brackets.
+def _root_in_cell32(k, s, table, mask: int, shift: int):
+    """The crossing in the cell holding ``s`` [m] along rays with march constants ``k`` (rows 0-5).
 
-    Inside one bilinear cell, f(s) = z0 + s dz - h(u0 + s du, v0 + s dv) is exactly
-    quadratic in s, f + f' x + f'' x^2 / 2 with f'' = -2 D du dv (D the cell's
-    bilinear cross term). Each iteration evaluates f, f' and f'' at the current
-    point from one pair of gathers and takes the quadratic's root nearest along
-    the descent (the stable form -2 f / (f' - sqrt(disc))). A root inside the
-    same cell is the field's exact crossing there (to float64 round-off), so
-    that ray is done (it may lie just outside [lo, hi], whose float32 signs can
-    be wrong by round-off next to a root); otherwise the bracket is shrunk by
-    the sign of f and the next point is the quadratic's root if it stays inside
-    the bracket, else false position, Illinois-modified so that it cannot stall
-    on one end point. Most rays finish in the first iteration.
-
-    Parameters: per-bracket float64 arrays; ``u0, v0`` [cells] and ``z0`` [m] at
-    s = 0, ``du, dv`` [cells/m], ``dz`` [unitless]; ``lo < hi`` [m] with
-    ``flo > 0 >= fhi`` [m]. Returns s [m].
+    Inside one bilinear cell, f(s) = z0 + s dz - h(u0 + s du, v0 + s dv) is
+    exactly quadratic in s: f + f' x + f'' x^2 / 2 with f'' = -2 D du dv (D the
+    cell's bilinear cross term). This evaluates f, f' and f'' at s from one
+    gather and takes the quadratic's root nearest along the descent, in the
+    stable form x = -2 f / (f' - sqrt(f'^2 - 2 f f'')). Returns ``s + x`` [m]
+    (not finite where f' >= 0 or the discriminant is negative) and whether it
+    lies in the same cell: then it is the field's crossing, exact up to float32
+    round-off (cell coordinates of up to a few hundred cells carry ~1e-7
+    relative rounding, so ~1e-6 of the distance).
     """
-    ab, cd = surface.cell_table64()
-    lo = lo.astype(np.float64)
-    hi = hi.astype(np.float64)
-    flo = flo.astype(np.float64)
-    fhi = fhi.astype(np.float64)
-    out = np.empty(lo.size)
-    pos = np.arange(lo.size)
-    side = np.zeros(lo.size, dtype=np.int8)   # end point replaced last: -1 hi, +1 lo
-    denom = flo - fhi
-    s = lo + flo / np.where(denom > 0.0, denom, 1.0) * (hi - lo)
-    eps = 1e-9
-    for it in range(iters):
-        u = u0 + s * du
-        v = v0 + s * dv
-        idx, fu, fv = _cell_index(u, v, mask, shift)
-        c0 = ab.take(idx).view(np.float64).reshape(-1, 2)
-        c1 = cd.take(idx).view(np.float64).reshape(-1, 2)
-        dcross = c1[:, 1]
-        dh_du = c0[:, 1] + dcross * fv
-        dh_dv = c1[:, 0] + dcross * fu
-        f = z0 + s * dz - (c0[:, 0] + fu * dh_du + c1[:, 0] * fv)
-        fd = dz - dh_du * du - dh_dv * dv
-        fdd = -2.0 * dcross * (du * dv)
-        disc = fd * fd - 2.0 * fdd * f
-        good = (fd < 0.0) & (disc >= 0.0)
-        den = np.where(good, fd - np.sqrt(np.where(good, disc, 0.0)), -1.0)
-        x = -2.0 * f / den
-        s_new = s + x
-        fu_new = fu + du * x
-        fv_new = fv + dv * x
-        exact = (good & (fu_new >= -eps) & (fu_new <= 1.0 + eps)
-                 & (fv_new >= -eps) & (fv_new <= 1.0 + eps))
-        if it == iters - 1:
-            out[pos] = np.where(exact, s_new, s)
-            break
-        # a collapsed bracket without an in-cell root: the float32 march's signs
-        # disagreed with float64's by round-off, and s is the crossing to ~1e-5 cell
-        done = exact | (hi - lo <= 1e-9 * np.maximum(hi, 1.0))
-        di = np.flatnonzero(done)
-        out[pos.take(di)] = np.where(exact, s_new, s).take(di)
-        ki = np.flatnonzero(~done)
-        if ki.size == 0:
-            break
-        (pos, z0, dz, u0, v0, du, dv, lo, hi, flo, fhi, s, f, s_new, good, side) = (
-            a.take(ki) for a in (pos, z0, dz, u0, v0, du, dv, lo, hi, flo, fhi, s, f, s_new,
-                                 good, side))
-        # Illinois: an end point kept twice in a row has its f halved, so false
-        # position does not stall on one side
-        below = f <= 0.0
-        hi = np.where(below, s, hi)
-        fhi = np.where(below, f, np.where(side > 0, 0.5 * fhi, fhi))
-        lo = np.where(below, lo, s)
-        flo = np.where(below, np.where(side < 0, 0.5 * flo, flo), f)
-        side = np.where(below, -1, 1).astype(np.int8)
-        denom = flo - fhi
-        secant = lo + flo / np.where(denom > 0.0, denom, 1.0) * (hi - lo)
-        inside = good & (s_new > lo) & (s_new < hi)
-        s = np.where(inside, s_new, secant)
-    return out
+    f32 = np.float32
+    u = k[2] * s
+    u += k[0]
+    v = k[3] * s
+    v += k[1]
+    idx, fu, fv = _cell_index(u, v, mask, shift)
+    c = table.take(idx).view(f32).reshape(-1, 4)
+    dcross = c[:, 3]
+    dh_du = dcross * fv
+    dh_du += c[:, 1]
+    dh_dv = dcross * fu
+    dh_dv += c[:, 2]
+    h = fu * dh_du
+    h += c[:, 0]
+    h += c[:, 2] * fv
+    f = k[5] * s
+    f += k[4]
+    f -= h
+    fd = k[5] - dh_du * k[2]
+    fd -= dh_dv * k[3]
+    fdd = dcross * (f32(-2.0) * k[2] * k[3])
+    disc = fd * fd
+    disc -= f32(2.0) * fdd * f
+    good = fd < 0.0
+    good &= disc >= 0.0
+    den = fd - np.sqrt(np.maximum(disc, f32(0.0)))
+    den[~good] = f32(-1.0)
+    x = f32(-2.0) * f / den
+    eps = f32(1e-6)
+    fu += k[2] * x
+    fv += k[3] * x
+    good &= fu >= -eps
+    good &= fu <= f32(1.0) + eps
+    good &= fv >= -eps
+    good &= fv <= f32(1.0) + eps
+    x += s
+    return x, good
 
 
 def _finish(origin: FloatArray, d: FloatArray, hit: np.ndarray, t: FloatArray, steps: int) -> Hit:
@@ -450,7 +405,7 @@ def intersect_plane(origin: FloatArray, d: FloatArray, surface: PeriodicSurface 
 
 
 def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface, *,
-                    pixel_angle_rad: float = 0.0, max_steps: int = 256, refine_steps: int = 10,
+                    pixel_angle_rad: float = 0.0, max_steps: int = 256, refine_steps: int = 3,
                     t_min: float = 0.0, group: int = 1, group_chord: float = 0.0,
                     cone_steps: int = 8) -> Hit:
     r"""Rays against the tiled bilinear height field by slope-bounded marching.
@@ -461,9 +416,10 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
     never shorter than half a cell or half the pixel's footprint (whichever is
     longer) along the ray's dominant axis, so no ray stalls beside a slope and
     grazing rays take O(log distance) steps. The march runs in float32; the
-    bracket around a crossing is then solved in float64 on the exact bilinear
-    field (:func:`_refine64`: the cell's quadratic along the ray, which is exact
-    when its root lies in that cell).
+    crossing in its bracket is then the root of the cell's exact quadratic along
+    the ray (:func:`_root_in_cell32`), solved again in the cell of the previous
+    guess while that root falls outside its cell (hit distances to float32
+    precision, ~1e-6 relative).
 
     Parameters
     ----------
@@ -475,7 +431,7 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
     pixel_angle_rad : float
         Angle a pixel subtends; sets the footprint-scaled minimum step (0: cells only). [rad]
     max_steps, refine_steps : int
-        Iteration caps of the march and of the bracket refinement. [unitless]
+        Iteration caps of the march and of the in-cell solves per crossing. [unitless]
     t_min : float
         Start distance (for secondary rays leaving the surface). [m]
     group, group_chord, cone_steps : int, float, int
@@ -668,6 +624,10 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
     live = np.ones(rid.size, dtype=bool)
     n_live = rid.size
     steps = 0
+    # A descending ray is below every crest at its slab exit (f <= 0 there), so the
+    # exit needs its own test only when some ray does not descend.
+    exit_test = bool(np.any(dz_a >= 0.0))
+    f_parked = f32(1e30)
     while n_live and steps < max_steps:
         steps += 1
         # Lipschitz-safe step, but at least half a cell (or half the footprint) along
@@ -682,8 +642,8 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
         np.minimum(s_new, sexit, out=s_new)
         f_new = f_at(consts, s_new)
         done = f_new < tol_march
-        done |= s_new >= sexit
-        done &= live
+        if exit_test:
+            done |= s_new >= sexit
         if done.any():
             crossed = done & (f_new <= 0.0)
             # (index arrays and take: boolean indexing is several times slower and
@@ -691,22 +651,28 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
             ci = np.flatnonzero(crossed)
             if ci.size:
                 br.append((rid.take(ci), s_cur.take(ci), s_new.take(ci), f_cur.take(ci),
-                           f_new.take(ci)))
+                           f_new.take(ci), consts[:6].take(ci, axis=1)))
             vi = np.flatnonzero(done & ~crossed & (f_new < tol_march))
             if vi.size:
                 rv = rid.take(vi)
                 hit[active[rv]] = True
                 t_out[active[rv]] = t0[rv] + s_new.take(vi)
-            live &= ~done
-            n_live -= int(np.count_nonzero(done))
-            # compact only when a quarter of the rays have finished (finished rays
-            # keep stepping harmlessly until then)
+            di = np.flatnonzero(done)
+            live[di] = False
+            n_live -= di.size
+            # compact only when a quarter of the rays have finished; until then the
+            # finished rays are parked: no step, far above the field, never done again
             if n_live < 0.75 * rid.size:
                 li = np.flatnonzero(live)
                 rid, consts, sexit, s_new, f_new = (rid.take(li), consts.take(li, axis=1),
                                                     sexit.take(li), s_new.take(li),
                                                     f_new.take(li))
                 live = np.ones(li.size, dtype=bool)
+            else:
+                consts[4, di] = f_parked
+                consts[6:, di] = 0.0
+                sexit[di] = np.inf
+                f_new[di] = f_parked
         s_cur, f_cur = s_new, f_new
     if n_live:  # out of steps: take the locally flat estimate within the slab
         r = rid[live]
@@ -716,10 +682,53 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
         hit[active[r]] = dz_l < 0.0
         t_out[active[r]] = est
     if br:
-        r, lo, hi, flo, fhi = (np.concatenate(c) for c in zip(*br))
+        r, lo, hi, flo, fhi = (np.concatenate([c[i] for c in br]) for i in range(5))
+        kb = np.concatenate([c[5] for c in br], axis=1)
+        # 1. the crossing in the cell of the false-position point, in float32
+        denom = flo - fhi
+        denom[denom <= 0.0] = f32(1.0)
+        sm = hi - lo
+        sm *= flo
+        sm /= denom
+        sm += lo
+        sr, ok = _root_in_cell32(kb, sm, table, mask, shift)
+        # 2. a root outside that cell is the best guess of where it is: solve again in
+        #    the guess's cell (refine_steps solves in all). Only brackets at most 2 cells wide
+        #    are worth it: wider ones only come from the footprint-scaled minimum step
+        #    (a Lipschitz step never crosses), so they are at most half a pixel
+        #    footprint wide, and far from the camera, where the shading filters the
+        #    slopes over the footprint, the false-position point locates the hit to
+        #    better than a pixel.
+        todo = np.flatnonzero(~ok)
+        if todo.size:
+            rt = r.take(todo)
+            width = (hi.take(todo) - lo.take(todo)) * np.hypot(du.take(rt), dv.take(rt))
+            todo = todo[width <= 2.0]
+        for _ in range(refine_steps - 1):
+            if not todo.size:
+                break
+            guess = sr[todo]
+            guess = np.clip(np.where(np.isfinite(guess), guess, sm[todo]), lo[todo], hi[todo])
+            sr[todo], ok_t = _root_in_cell32(kb.take(todo, axis=1), guess, table, mask, shift)
+            ok[todo] = ok_t
+            todo = todo[~ok_t]
+        if todo.size:
+            # 3. still unresolved (rough fields): solve in every cell the bracket
+            #    crosses, from 9 points along it (at most 0.22 cell apart), and take
+            #    the first root inside the bracket
+            kt, lo_t, hi_t = kb.take(todo, axis=1), lo[todo], hi[todo]
+            best = np.full(todo.size, np.inf, dtype=f32)
+            slack = f32(1e-6) * (hi_t - lo_t)
+            for j in range(9):
+                guess = lo_t + (hi_t - lo_t) * f32((j + 0.5) / 9.0)
+                root, ok_j = _root_in_cell32(kt, guess, table, mask, shift)
+                ok_j &= (root >= lo_t - slack) & (root <= hi_t + slack)
+                np.minimum(best, np.where(ok_j, root, np.inf), out=best)
+            found = np.isfinite(best)
+            sr[todo[found]] = best[found]
+            ok[todo[found]] = True
+        sr = np.where(ok, sr, sm).astype(np.float64)
         idx = active[r]
-        sr = _refine64(z0_64.take(r), dz_a.take(r), ou64.take(r), ov64.take(r), du.take(r),
-                       dv.take(r), lo, hi, flo, fhi, surface, mask, shift, refine_steps)
         hit[idx] = True
         t_out[idx] = t0[r] + sr
     return _finish(origin, d, hit, t_out, steps)
