@@ -4,6 +4,13 @@ Honesty: for every effect the planner skips, in the presets and in purpose-made
 scenes, forcing it on changes the image by less than CIE Delta E 2000 = 1 at the
 99th percentile of pixels (colour-science's ``delta_E(..., method="CIE 2000")``).
 Both images use the same exposure (the skipped one's), so only the effect differs.
+
+At 48 x 32 a pixel covers several waves; at realistic sizes the resolved facets
+reflect some rays at grazing, where Smith's occlusion acts, and sub-pixel detail
+changes: the presets are also checked at 240 x 135, the smallest 16:9 size at which
+the planner's old mean-plane estimate of reflection occlusion failed (coastal:
+p99 Delta E 1.49; 0.69 at 160 x 90), the coastal preset at its own 960 x 540
+(p99 1.44 with the old estimate) and the close, steep view at 960 x 540 (1.36).
 """
 
 from __future__ import annotations
@@ -12,12 +19,13 @@ import colour
 import numpy as np
 import pytest
 
-from marineopt.render.plan import plan_scene
+from marineopt.render.plan import plan_scene, visible_pixel_threshold
 from marineopt.render.renderer import render_scene
 from marineopt.render.scene import EFFECTS, PRESETS, parse_scene, preset
 from marineopt.spectral import auto_key, xyz_to_display_srgb
 
 SIZE = {"width": 48, "height": 32}
+REALISTIC = {"width": 240, "height": 135}
 
 
 def purpose(**sections):
@@ -50,6 +58,11 @@ SCENES.update({
     "light-breeze": purpose(wind={"speed_m_s": 2.0}),
     "close-steep": _close_steep(),
 })
+SCENES.update({f"preset-{n}-240x135": preset(n).replace(render=REALISTIC) for n in PRESETS})
+SCENES.update({
+    "preset-coastal-960x540": preset("coastal"),  # the preset's own size
+    "close-steep-960x540": _close_steep(render={"width": 960, "height": 540}),
+})
 
 
 def _lab(xyz, key):
@@ -79,6 +92,56 @@ def test_skipped_effect_is_invisible(name, effect):
     key = auto_key(base.xyz[..., 1])
     de = colour.delta_E(_lab(base.xyz, key), _lab(on.xyz, key), method="CIE 2000")
     assert np.percentile(de, 99) < 1.0, f"{effect} in {name}: p99 Delta E {np.percentile(de, 99):.2f}"
+
+
+def _forced(scene, effects):
+    return scene.replace(render={"effects": {**scene.render.effects, **effects}})
+
+
+def _visible(base, other):
+    key = auto_key(base.xyz[..., 1])
+    de = colour.delta_E(_lab(base.xyz, key), _lab(other.xyz, key), method="CIE 2000")
+    return float(np.mean(de >= 1.0))
+
+
+@pytest.mark.parametrize("name,effect", [
+    ("preset-coastal-240x135", "reflection_occlusion"),
+    ("preset-coastal-960x540", "reflection_occlusion"),
+    ("preset-coastal-960x540", "multisampling"),
+    ("close-steep-960x540", "reflection_occlusion"),
+])
+def test_traced_estimate_matches_the_render(name, effect):
+    # The planner's contribution for these effects is the fraction of its probe
+    # pixels that the effect changes by Delta E 2000 >= 1; rendering the frame with
+    # the effect off and on (everything else as planned) must give that fraction
+    # within 3 binomial standard errors of the smallest probe (3600 pixels), and an
+    # effect that changes 1 % of the pixels or more (the 99th percentile allows
+    # less) must be planned. Occlusion changes 1.1-1.3 % of these frames, where the
+    # old mean-plane estimate (0.003 relative luminance in the coastal preset)
+    # skipped it; multisampling in the coastal preset at 960 x 540 changes 0.99 %.
+    scene = SCENES[name]
+    plan = plan_scene(scene)
+    est = plan.effects[effect]
+    assert est.unit == "pixel fraction"
+    rest = {k: "on" if d.enabled else "off" for k, d in plan.effects.items() if k != effect}
+    off = render_scene(_forced(scene, {**rest, effect: "off"}))
+    on = render_scene(_forced(scene, {**rest, effect: "on"}))
+    measured = _visible(off, on)
+    tol = 3.0 * np.sqrt(measured * (1.0 - measured) / 3600)
+    assert abs(est.contribution - measured) <= tol, (est.contribution, measured, tol)
+    assert est.enabled or measured < 0.01, (measured, est.reason)
+
+
+def test_visible_pixel_threshold():
+    # 0.01 - 3 sqrt(0.01 * 0.99 / N): N = 14400 -> 0.01 - 3 * 0.000829 = 0.007513;
+    # N = 3600 -> 0.01 - 3 * 0.001658 = 0.005025; N = 100 -> below 0, so 0.
+    assert visible_pixel_threshold(14400) == pytest.approx(0.0075125, abs=1e-6)
+    assert visible_pixel_threshold(3600) == pytest.approx(0.0050250, abs=1e-6)
+    assert visible_pixel_threshold(100) == 0.0
+    # 3600 of a 240 x 135 frame (32400): the error shrinks by sqrt(28800 / 32399) = 0.9428,
+    # 0.01 - 3 * 0.001658 * 0.9428 = 0.0053095; a probe of the whole frame has no error
+    assert visible_pixel_threshold(3600, 32400) == pytest.approx(0.0053095, abs=1e-6)
+    assert visible_pixel_threshold(384, 384) == 0.01
 
 
 def test_calm_sea_plan():

@@ -17,34 +17,46 @@ the scene needs it, with a reason and an estimated contribution:
     :data:`FOAM_PIXEL_THRESHOLD` of the image. So one whitecap filling a close,
     steep view turns foam on although the sea's coverage is small, and a far
     view where foam is sub-pixel and sparse skips it.
-``glint``, ``bottom``, ``reflection_occlusion``
+``glint``, ``bottom``
     estimated on a coarse probe of the view: the camera's rays meet the mean
     plane and are shaded statistically (slope variance from Cox & Munk 1954),
     with and without the effect; the contribution is the largest relative
     change of luminance over the probe, and the effect is skipped when it is
     below :data:`RELATIVE_LUMINANCE_THRESHOLD`.
-``multisampling``
-    on when the quality or the scene asks for more than one sample per pixel,
-    never by itself at quality ``draft`` (one sample per pixel by choice),
-    or when high-contrast edges (horizon, sun disk) cover more than
-    :data:`EDGE_PIXEL_THRESHOLD` of the image, or when sub-pixel surface detail
-    does: probe pixels are shaded at their centre and as the mean of a 2 x 2
-    sub-pixel grid on the scene's filtered slope field (pixels coarser than the
-    resolved wavelengths see several slopes), and multisampling is planned when
-    the pixels whose luminance the sub-pixel average changes by
-    :data:`DETAIL_RELATIVE_LUMINANCE` or more exceed :data:`EDGE_PIXEL_THRESHOLD`.
+``multisampling``, ``reflection_occlusion``
+    decided on a traced probe: a regular grid of the image's own pixels
+    (:data:`TRACED_PROBE_PIXELS`) is rendered by the renderer's per-ray code on
+    the scene's surface, at 1 sample per pixel (the centre) and at
+    :data:`AUTO_SPP` jittered samples, each with and without occlusion, and
+    shown through the renderer's display pipeline at one exposure. An effect's
+    contribution is the fraction of probe pixels it changes by a CIE Delta E
+    2000 of :data:`DELTA_E_VISIBLE` or more, and it is skipped only when that
+    fraction is below the 1 % that the 99th percentile allows by more than the
+    probe's sampling error (:func:`visible_pixel_threshold`). For
+    multisampling the change compared is the one forcing it on makes (1 sample
+    and occlusion as planned at 1 sample, against :data:`AUTO_SPP` samples and
+    occlusion as planned there). Multisampling is also on when the quality or
+    the scene asks for more than one sample per pixel, never by itself at
+    quality ``draft`` (one sample per pixel by choice), and when high-contrast
+    edges (horizon, sun disk) cover more than :data:`EDGE_PIXEL_THRESHOLD` of
+    the image. Occlusion and sub-pixel detail come from each pixel's resolved
+    facet (a facet tilted away from the camera reflects at grazing, where
+    Smith's visibility falls), which a mean-plane probe with zero mean slope
+    never sees.
 
 A scene forces any effect with ``[render.effects] name = "on" | "off"``.
 The thresholds are chosen so that a skipped effect stays below a CIE
 Delta E 2000 of 1 at the 99th percentile of pixels, which
-``tests/test_plan.py`` checks by rendering with the effect forced on.
+``tests/test_plan.py`` checks by rendering with the effect forced on
+(the presets also at 240 x 135; the coastal preset and a close, steep view at
+960 x 540).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -54,8 +66,12 @@ __all__ = [
     "QUALITY_SETTINGS",
     "RELATIVE_LUMINANCE_THRESHOLD",
     "FOAM_PIXEL_THRESHOLD",
-    "DETAIL_RELATIVE_LUMINANCE",
     "EDGE_PIXEL_THRESHOLD",
+    "DELTA_E_VISIBLE",
+    "VISIBLE_PIXEL_FRACTION",
+    "TRACED_PROBE_PIXELS",
+    "REFINED_PROBE_PIXELS",
+    "visible_pixel_threshold",
     "EffectDecision",
     "RenderPlan",
     "plan_scene",
@@ -81,14 +97,6 @@ RELATIVE_LUMINANCE_THRESHOLD = 0.01
 #: meeting the displaced surface where the probe meets the mean plane.
 FOAM_PIXEL_THRESHOLD = 0.005
 
-#: A probe pixel has visible sub-pixel detail when the mean of its 2 x 2 sub-pixel
-#: samples differs from its centre sample by this relative luminance. A relative
-#: change dY/Y moves CIE L* by at most (116/3) dY/Y (at display white), 0.77 for
-#: 0.02, under Delta E 2000 = 1; twice :data:`RELATIVE_LUMINANCE_THRESHOLD` because
-#: the 2 x 2 mean is itself an estimate of the pixel average the renderer's
-#: multisampling converges to.
-DETAIL_RELATIVE_LUMINANCE = 0.02
-
 #: Foam probe: at most this many rays across the image (and 9/16 of it down).
 FOAM_PROBE_COLUMNS = 160
 
@@ -97,6 +105,63 @@ EDGE_PIXEL_THRESHOLD = 0.01
 
 #: Samples per pixel when the planner switches multisampling on by itself.
 AUTO_SPP = 4
+
+#: A pixel's change is visible at this CIE Delta E 2000 or more (the issue's criterion).
+DELTA_E_VISIBLE = 1.0
+
+#: A skipped effect may change at most this fraction of the pixels visibly: the
+#: 99th percentile of Delta E 2000 stays below :data:`DELTA_E_VISIBLE` exactly when
+#: fewer than 1 % of the pixels reach it.
+VISIBLE_PIXEL_FRACTION = 0.01
+
+#: Pixels of the traced probe (multisampling, reflection occlusion): 80 x 45 at 16:9,
+#: each traced at 1 and :data:`AUTO_SPP` samples, with and without occlusion (36000
+#: rays, 1/14 of a 960 x 540 frame's). :func:`visible_pixel_threshold` then skips
+#: an effect that changes up to 0.50 % of the pixels visibly.
+TRACED_PROBE_PIXELS = 3600
+
+#: Pixels of the traced probe when an estimate lands between the skip threshold and
+#: 1 % (within the sampling error of the criterion): four times as many, halving
+#: the standard error (effects that change up to 0.75 % of the pixels are skipped).
+REFINED_PROBE_PIXELS = 14400
+
+#: Standard errors by which a probe's estimate must clear :data:`VISIBLE_PIXEL_FRACTION`
+#: before an effect is skipped (one-sided 99.87 % confidence).
+PROBE_STANDARD_ERRORS = 3.0
+
+
+def visible_pixel_threshold(n_pixels: int, n_frame: int | None = None) -> float:
+    r"""Largest probe fraction of visibly changed pixels that still lets an effect be skipped.
+
+    A probe of :math:`N` of the frame's :math:`N_f` pixels estimates the fraction
+    :math:`p` of the frame's pixels whose Delta E 2000 reaches
+    :data:`DELTA_E_VISIBLE`, with the standard error of sampling without
+    replacement, :math:`\sqrt{p (1 - p) / N}\,\sqrt{(N_f - N) / (N_f - 1)}` (0 when
+    the probe is the whole frame). The 99th-percentile criterion holds when
+    :math:`p < p_0 =` :data:`VISIBLE_PIXEL_FRACTION`; the effect is skipped only
+    when the estimate lies :data:`PROBE_STANDARD_ERRORS` standard errors (taken
+    at :math:`p_0`) below :math:`p_0`:
+
+    .. math:: \hat p < p_0 - z \sqrt{p_0 (1 - p_0) / N}\,\sqrt{(N_f - N) / (N_f - 1)}
+
+    (0.0075 for N = 14400 and 0.0050 for N = 3600 of a large frame), never below 0.
+
+    Parameters
+    ----------
+    n_pixels : int
+        Pixels in the probe, >= 1.
+    n_frame : int, optional
+        Pixels in the frame, >= ``n_pixels`` (default: a frame much larger than the probe).
+
+    Returns
+    -------
+    float
+        [unitless]
+    """
+    p0 = VISIBLE_PIXEL_FRACTION
+    n = max(1, int(n_pixels))
+    fpc = 1.0 if n_frame is None or n_frame <= 1 else max(0.0, (n_frame - n) / (n_frame - 1))
+    return max(0.0, p0 - PROBE_STANDARD_ERRORS * math.sqrt(p0 * (1.0 - p0) / n * fpc))
 
 
 @dataclass(frozen=True)
@@ -202,7 +267,8 @@ def plan_scene(scene, *, lighting=None) -> RenderPlan:
     ----------
     scene : marineopt.render.scene.Scene
     lighting : marineopt.render.shade.Lighting, optional
-        Reused when the caller has one (on the plan's wavelength grid or any other).
+        Used by the mean-plane and foam probes when the caller has one (on any
+        wavelength grid); the traced probe always uses the renderer's lighting.
 
     Returns
     -------
@@ -244,11 +310,14 @@ def plan_scene(scene, *, lighting=None) -> RenderPlan:
            f"choppiness {chop:g}" + (" (no horizontal displacement)" if chop <= 0 else ""),
            chop, "choppiness", requires="waves")
     cov = foam_coverage(scene)
+    # The renderer's own lighting (its wavelength grid and sky table; cached by
+    # build_lighting, so the render that follows reuses it): the traced probe below
+    # renders pixels exactly as the renderer will, and the other probes share it.
+    render_lighting = build_lighting(scene, wavelength_grid(wavelengths))
     if lighting is None:
-        # the probe has ~1300 rays: evaluate the sky model directly, no table
-        lighting = build_lighting(scene, wavelength_grid(8), sky_table=False)
+        lighting = render_lighting
     psurf = None
-    if decisions["waves"].enabled and (cov > 0.0 or forced.get("multisampling") is None):
+    if decisions["waves"].enabled:
         # The renderer's own surface (cached there, so the render reuses it when
         # foam is planned); foam placed when Monahan's coverage is above zero.
         from marineopt.render.renderer import _periodic_surface_cached
@@ -277,13 +346,11 @@ def plan_scene(scene, *, lighting=None) -> RenderPlan:
         l_glint = shade_sea(lighting, dh, wide, **{**base, "glint_on": True})
         l_base_wide = shade_sea(lighting, dh, wide, **base)
         l_bottom = shade_sea(lighting, dh, slopes, **{**base, "bottom_on": True})
-        l_occ = shade_sea(lighting, dh, slopes, **{**base, "occlusion_on": True})
         c_glint = _relative_change(lighting, l_base_wide, l_glint) if lighting.sun_up else 0.0
         c_bottom = (_relative_change(lighting, l_base, l_bottom)
                     if math.isfinite(lighting.depth_m) else 0.0)
-        c_occ = _relative_change(lighting, l_base, l_occ) if u > 0.0 else 0.0
     else:
-        c_glint = c_bottom = c_occ = 0.0
+        c_glint = c_bottom = 0.0
     thr = RELATIVE_LUMINANCE_THRESHOLD
     elev = float(np.degrees(np.arcsin(np.clip(lighting.sun_direction[2], -1, 1))))
     if not getattr(lighting, "has_sun", True):
@@ -303,47 +370,107 @@ def plan_scene(scene, *, lighting=None) -> RenderPlan:
                     f"largest relative change in view {c_bottom:.3g} "
                     f"({'>=' if c_bottom >= thr else '<'} {thr:g})")
     decide("bottom", c_bottom >= thr, b_reason, c_bottom, "relative luminance")
-    decide("reflection_occlusion", c_occ >= thr,
-           f"reflected rays blocked by other waves (Smith): largest relative change "
-           f"{c_occ:.3g} ({'>=' if c_occ >= thr else '<'} {thr:g})", c_occ, "relative luminance",
-           requires="waves")
 
-    # Multisampling: explicit spp, the quality's spp, edges or sub-pixel detail in view.
+    # Multisampling and reflection occlusion, from one traced probe (see
+    # _traced_probe): the samples per pixel are fixed by the scene, the quality or a
+    # forced decision, or else chosen here between 1 and AUTO_SPP.
     spp_req = r.spp or q["spp"]
     edge = _edge_fraction(cam, lighting)
+    f_ms = forced.get("multisampling")
     if r.spp is not None:  # the scene (or --spp) sets it: honoured as given
-        need_ms = r.spp > 1
-        ms_reason = f"{r.spp} sample(s) per pixel set by the scene"
-        detail = 0.0
+        fixed_spp, ms_reason = r.spp, f"{r.spp} sample(s) per pixel set by the scene"
     elif spp_req > 1:
-        need_ms = True
-        ms_reason = f"{spp_req} samples per pixel at quality {r.quality}"
-        detail = 0.0
+        fixed_spp, ms_reason = spp_req, f"{spp_req} samples per pixel at quality {r.quality}"
     elif r.quality == "draft":
         # Draft trades accuracy for time by choice (its place on the accuracy-vs-time
         # front: benchmarks/RESULTS.md); it never multiplies its cost by itself.
-        need_ms = False
+        fixed_spp = 1
         ms_reason = ("1 sample per pixel at quality draft (by choice; set --spp or force "
                      "multisampling on for antialiasing)")
-        detail = 0.0
     else:
-        detail = (_subpixel_detail(scene, lighting, psurf, decisions["glint"].enabled)
-                  if psurf is not None and forced.get("multisampling") is None else 0.0)
-        need_ms = edge > EDGE_PIXEL_THRESHOLD or detail > EDGE_PIXEL_THRESHOLD
+        fixed_spp, ms_reason = None, ""
+    if f_ms is not None:  # forced: the spp that decide() below will give
+        sizes = [(spp_req if spp_req > 1 else AUTO_SPP) if f_ms == "on" else 1]
+    elif fixed_spp is not None:
+        sizes = [fixed_spp]
+    else:
+        sizes = [1, AUTO_SPP]
+    f_occ = forced.get("reflection_occlusion")
+    auto_ms = fixed_spp is None and f_ms is None
+    n_frame = cam.width * cam.height
+    n_occ = n_ms = 0  # probe pixels behind each estimate
+    detail, occ_frac = 0.0, {k: 0.0 for k in sizes}
+    if psurf is not None:
+        effects = {k: dd.enabled for k, dd in decisions.items()}
+        states = {k: (False, True) for k in sizes}
+        need_occ, need_detail = True, auto_ms
+        for n_want in (TRACED_PROBE_PIXELS, REFINED_PROBE_PIXELS):
+            probe = _traced_probe(scene, render_lighting, psurf, cam, intersection,
+                                  bool(q["occlusion_rays"]), effects, states, n_want)
+            n = probe.n_pixels
+            thr_n = visible_pixel_threshold(n, n_frame)
+            if need_occ:
+                n_occ = n
+                occ_frac = {k: _visible_fraction(im[False], im[True], scene)
+                            for k, im in probe.images.items()}
+                # occlusion as it would be planned at each candidate spp (forcing wins)
+                occ_on = {k: (f_occ == "on") if f_occ is not None else c >= thr_n
+                          for k, c in occ_frac.items()}
+            if need_detail:
+                # what forcing multisampling on would change: the 1-spp image (centre
+                # samples, occlusion as planned at 1 spp) against the AUTO_SPP image
+                # (jittered samples, occlusion as planned at AUTO_SPP)
+                n_ms = n
+                detail = _visible_fraction(probe.images[1][occ_on[1]],
+                                           probe.images[AUTO_SPP][occ_on[AUTO_SPP]], scene)
+            if n >= n_frame:
+                break
+            # An estimate between the skip threshold and 1 % is within the probe's
+            # sampling error of the criterion: probe again with more pixels (only the
+            # images still needed), so that a borderline effect is not planned for
+            # the probe's lack of precision.
+            need_occ = f_occ is None and any(thr_n <= c < VISIBLE_PIXEL_FRACTION
+                                             for c in occ_frac.values())
+            need_detail = auto_ms and (need_occ or thr_n <= detail < VISIBLE_PIXEL_FRACTION)
+            if not (need_occ or need_detail):
+                break
+            states = ({k: (False, True) for k in sizes} if need_occ
+                      else {k: (occ_on[k],) for k in sizes})
+    thr_occ = visible_pixel_threshold(n_occ, n_frame)
+    thr_ms = visible_pixel_threshold(n_ms, n_frame)
+    if auto_ms:
+        need_ms = edge > EDGE_PIXEL_THRESHOLD or (n_ms > 0 and detail >= thr_ms)
         ms_reason = (f"edge pixels (horizon, sun disk) {edge:.3g} of the image "
                      f"({'>' if edge > EDGE_PIXEL_THRESHOLD else '<='} {EDGE_PIXEL_THRESHOLD:g}); "
-                     f"pixels with sub-pixel surface detail (2 x 2 sub-pixel mean changes the "
-                     f"luminance by >= {DETAIL_RELATIVE_LUMINANCE:g}) {detail:.3g} "
-                     f"({'>' if detail > EDGE_PIXEL_THRESHOLD else '<='} "
-                     f"{EDGE_PIXEL_THRESHOLD:g})")
+                     f"pixels with sub-pixel surface detail ({AUTO_SPP} jittered samples "
+                     f"against the centre change them by Delta E 2000 >= {DELTA_E_VISIBLE:g}) "
+                     f"{detail:.3g} ({'>=' if detail >= thr_ms else '<'} {thr_ms:.3g}, "
+                     f"{_probe_note(n_ms)})")
+    elif fixed_spp is not None:
+        need_ms = fixed_spp > 1
+    else:  # forced, with no spp of its own: the sub-pixel detail is not probed
+        need_ms = False
+        ms_reason = (f"edge pixels (horizon, sun disk) {edge:.3g} of the image; sub-pixel "
+                     "detail not probed")
     decide("multisampling", need_ms, ms_reason, max(edge, detail), "pixel fraction")
     if decisions["multisampling"].enabled:
         spp = spp_req if spp_req > 1 else AUTO_SPP
     else:
         spp = 1
+    c_occ = occ_frac.get(spp, 0.0)
+    decide("reflection_occlusion", n_occ > 0 and c_occ >= thr_occ,
+           f"reflected rays blocked by other waves (Smith): changes {c_occ:.3g} of the "
+           f"pixels by Delta E 2000 >= {DELTA_E_VISIBLE:g} at {spp} sample(s) per pixel "
+           f"({'>=' if c_occ >= thr_occ else '<'} {thr_occ:.3g}, {_probe_note(n_occ)})",
+           c_occ, "pixel fraction", requires="waves")
     decisions = {name: decisions[name] for name in EFFECTS}  # every effect, in EFFECTS order
     return RenderPlan(r.quality, intersection, int(wavelengths), int(spp), decisions,
                       occlusion_rays=bool(q["occlusion_rays"]))
+
+
+def _probe_note(n_pixels: int) -> str:
+    return (f"{VISIBLE_PIXEL_FRACTION:g} less {PROBE_STANDARD_ERRORS:g} standard errors of "
+            f"{n_pixels} traced probe pixels")
 
 
 def _edge_fraction(cam, lighting) -> float:
@@ -424,36 +551,121 @@ def _foam_in_view(scene, lighting, psurf) -> tuple[float, float]:
     return float(np.count_nonzero(rel >= RELATIVE_LUMINANCE_THRESHOLD) / n), float(has.sum() / n)
 
 
-def _subpixel_detail(scene, lighting, psurf, glint_on: bool) -> float:
-    """Fraction of the image with visible sub-pixel surface detail. [unitless]
+class _TracedProbe(NamedTuple):
+    """Probe pixels rendered by the renderer's own per-ray code.
 
-    For each pixel of the coarse probe, the sea is shaded (mean-plane hit, the
-    renderer's footprint-filtered slopes, glint as planned) at the pixel's centre
-    and at the four centres of its 2 x 2 sub-pixels; where pixels are coarser than
-    the resolved waves the filtered slopes differ within the pixel, and the
-    sub-pixel mean departs from the centre sample. Returns the fraction of probe
-    pixels where that departure is at least :data:`DETAIL_RELATIVE_LUMINANCE`.
+    ``images[spp][occlusion]`` is (n_pixels, 3) absolute XYZ [cd m^-2]: the pixels
+    as the renderer would give them at ``spp`` samples per pixel with reflection
+    occlusion off (False) or on (True).
     """
-    from marineopt.render.camera import camera_for_scene
-    from marineopt.render.shade import shade_sea
 
-    cam = camera_for_scene(scene)
-    gx, gy = _probe_grid(cam, 48)
+    n_pixels: int
+    images: dict[int, dict[bool, np.ndarray]]
+
+
+def _probe_pixels(cam, n_pixels: int):
+    """Top-left corners of about ``n_pixels`` of the image's pixels on a regular grid. [px]"""
+    w, h = cam.width, cam.height
+    if n_pixels >= w * h:
+        nx, ny = w, h
+    else:
+        nx = max(1, min(w, round(math.sqrt(n_pixels * w / h))))
+        ny = max(1, min(h, n_pixels // nx))
+    ix = np.floor((np.arange(nx) + 0.5) * w / nx)
+    iy = np.floor((np.arange(ny) + 0.5) * h / ny)
+    gx, gy = np.meshgrid(ix, iy)
+    return gx.ravel(), gy.ravel()
+
+
+def _traced_probe(scene, lighting, psurf, cam, intersection: str, occlusion_rays: bool,
+                  effects: dict[str, bool], states: dict[int, tuple[bool, ...]],
+                  n_pixels: int) -> _TracedProbe:
+    """Render a regular grid of the image's pixels at each samples-per-pixel count in
+    ``states``, with reflection occlusion off and/or on as ``states[spp]`` lists.
+
+    Each probe pixel is sampled as the renderer samples it: at its centre for 1
+    sample, with stratified jitter on a sqrt(spp) grid (uniform when spp is not a
+    square) for more, and the rays go through the renderer's per-ray code
+    (:func:`marineopt.render.renderer._trace`: the planned intersection on the
+    scene's surface, footprint-filtered slopes, glint, bottom and foam as planned,
+    and at quality ``reference`` the traced secondary rays). About ``n_pixels``
+    pixels (all of them for small images), so the probe's cost grows with the
+    samples per pixel as the render's does.
+
+    Why trace instead of the mean-plane probe of glint and bottom: Smith's
+    visibility of a reflected ray falls from 1 only within a few slope deviations
+    of grazing, and what makes reflections graze is the resolved slope of each
+    pixel's facet (a facet tilted away from the camera by half the view's
+    depression angle reflects along the horizon). A probe with zero mean slope
+    reflects at the view's own depression and, in a view below the horizon (the
+    ``coastal`` preset), never meets grazing reflections: it estimated a 0.3 %
+    luminance change where forcing occlusion on gave a 99th-percentile Delta E
+    2000 of 1.44 at 960 x 540. The same resolved facets, and the edges of the
+    sun's glints on them, are the sub-pixel detail multisampling averages.
+    """
+    from types import SimpleNamespace
+
+    from marineopt.render.renderer import _trace
+
+    gx, gy = _probe_pixels(cam, n_pixels)
     n = gx.size
-    offsets = [(0.0, 0.0), (-0.25, -0.25), (0.25, -0.25), (-0.25, 0.25), (0.25, 0.25)]
-    ys = []
-    for ox, oy in offsets:
-        # the four sub-pixel offsets stay on the same side of the horizon as the
-        # centre only approximately: rays that leave the sea are shaded as black
-        # here, which only overstates the detail at the horizon (already an edge)
-        m, dh, p, fp = _sea_hits(cam, psurf, gx + ox, gy + oy)
-        y = np.zeros(n)
-        if dh.shape[0]:
-            sl = psurf.filtered(p[:, 0], p[:, 1], fp)
-            y[m] = shade_sea(lighting, dh, sl, glint_on=glint_on, bottom_on=False,
-                             foam_on=False, occlusion_on=False, xyz=True)[:, 1]
-        ys.append(y)
-    centre = ys[0]
-    mean = np.mean(ys[1:], axis=0)
-    rel = np.abs(mean - centre) / np.maximum(np.maximum(mean, centre), 1e-12)
-    return float(np.count_nonzero(rel >= DETAIL_RELATIVE_LUMINANCE) / n)
+    # the exact mesh intersection is the reference for the marcher: the probe marches
+    plan = SimpleNamespace(intersection="march" if intersection == "mesh" else intersection,
+                           occlusion_rays=occlusion_rays)
+    stats = {"rays_primary": 0, "rays_occlusion": 0, "march_steps_max": 0,
+             "seconds_intersect": 0.0, "seconds_shade": 0.0}
+    images: dict[int, dict[bool, np.ndarray]] = {}
+    for spp, occ_states in states.items():
+        px = np.repeat(gx, spp)
+        py = np.repeat(gy, spp)
+        if spp > 1:
+            rng = np.random.default_rng([scene.surface.seed, spp])
+            k = round(spp ** 0.5)
+            if k * k == spp:
+                sub = np.tile(np.arange(spp), n)
+                ox = ((sub % k) + rng.random(px.size)) / k
+                oy = ((sub // k) + rng.random(px.size)) / k
+            else:
+                ox, oy = rng.random(px.size), rng.random(px.size)
+        else:
+            ox = oy = np.full(px.size, 0.5)
+        d = cam.ray_directions(px + ox, py + oy)
+        # consecutive rays are one pixel's samples (``group``), as in the renderer's tiles
+        images[spp] = {
+            occ: _trace(scene, plan, {**effects, "reflection_occlusion": occ}, lighting, psurf,
+                        cam.position, d, cam.pixel_angle_rad, stats, group=spp)
+            .reshape(n, spp, 3).mean(axis=1) for occ in occ_states}
+    return _TracedProbe(int(n), images)
+
+
+def _display_lab(xyz: np.ndarray, key: float | None, ev100: float | None) -> np.ndarray:
+    """CIE L*a*b* (D65 white) of what the display shows for absolute XYZ [cd m^-2]: the
+    renderer's display pipeline (:func:`marineopt.render.renderer.display_srgb`:
+    exposure, Reinhard's tone curve on luminance, sRGB encoding), decoded to XYZ."""
+    import colour
+
+    from marineopt.spectral import xyz_to_display_srgb
+
+    if ev100 is None:
+        srgb = xyz_to_display_srgb(xyz, key=key, tonemap_method="reinhard_luminance")
+    else:
+        srgb = xyz_to_display_srgb(xyz, ev100=ev100, tonemap_method="reinhard_luminance")
+    return colour.XYZ_to_Lab(colour.sRGB_to_XYZ(srgb))
+
+
+def _visible_fraction(base: np.ndarray, other: np.ndarray, scene) -> float:
+    """Fraction of probe pixels whose CIE Delta E 2000 between ``base`` and ``other``
+    (absolute XYZ [cd m^-2], (n, 3)) is :data:`DELTA_E_VISIBLE` or more, both shown at
+    ``base``'s exposure (the scene's EV100, or the auto exposure's log-average key of
+    ``base``, a sample of the frame's pixels). [unitless]"""
+    import colour
+
+    from marineopt.spectral import auto_key
+
+    if base.shape[0] == 0:
+        return 0.0
+    ev100 = scene.render.exposure_ev100
+    key = auto_key(base[:, 1]) if ev100 is None else None
+    de = colour.delta_E(_display_lab(base, key, ev100), _display_lab(other, key, ev100),
+                        method="CIE 2000")
+    return float(np.count_nonzero(de >= DELTA_E_VISIBLE) / base.shape[0])
