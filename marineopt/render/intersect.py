@@ -377,10 +377,9 @@ def _root_in_cell32(k, s, table, mask: int, shift: int):
 
 
 def _finish(origin: FloatArray, d: FloatArray, hit: np.ndarray, t: FloatArray, steps: int) -> Hit:
-    t = np.where(hit, t, np.inf)
-    tt = np.where(hit, t, 0.0)
-    pos = origin + tt[:, None] * d
-    return Hit(hit, t, pos, steps)
+    pos = d * np.where(hit, t, 0.0)[:, None]
+    pos += origin
+    return Hit(hit, np.where(hit, t, np.inf), pos, steps)
 
 
 def intersect_plane(origin: FloatArray, d: FloatArray, surface: PeriodicSurface | None = None) -> Hit:
@@ -480,48 +479,48 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
     # The march runs in float32 relative to each ray's slab entry t0 (positions in
     # cells reduced modulo the period, heights relative to the entry height, so the
     # float32 values stay small), one gather per lookup from the per-cell bilinear
-    # coefficient table; the bracket it finds is refined in float64 below.
+    # coefficient table; the crossing in the bracket it finds is solved below.
     dx_a, dy_a, dz_a = (d[:, i].take(active) for i in range(3))
     if origin.ndim == 1:
         ox, oy, oz_a = origin
     else:
         origin = np.broadcast_to(origin, d.shape)
         ox, oy, oz_a = (origin[:, i].take(active) for i in range(3))
-    du = dx_a * (1.0 / cell)
-    dv = dy_a * (1.0 / cell)
-    ou64 = t0 * du
-    ou64 += (ox - surface.x0_m) / cell
-    ov64 = t0 * dv
-    ov64 += (oy - surface.y0_m) / cell
-    for w in (ou64, ov64):  # w mod n (floor-based: np.mod is several times slower)
-        w -= n * np.floor(w * (1.0 / n))
-    adz = np.abs(dz_a)
+    f32 = np.float32
+    # per-ray constants, rows of one (K, M) float32 block so compaction is one gather:
+    # 0-1 cell coordinates at the slab entry (reduced modulo the period in float64),
+    # 2-3 their rates [cells/m], 4-5 height at the entry and its rate, 6 the
+    # Lipschitz factor 1 / (|d_z| + S |d_xy|), 7-9 the minimum step max(c7, c8 + s c9)
+    consts = np.empty((10, active.size), dtype=f32)
+    for row, (o_c, x0_c, d_c) in enumerate(((ox, surface.x0_m, dx_a), (oy, surface.y0_m, dy_a))):
+        w = t0 * d_c
+        w += o_c - x0_c
+        w *= 1.0 / cell
+        w -= n * np.floor(w * (1.0 / n))  # w mod n (np.mod is several times slower)
+        consts[row] = w
+        np.multiply(d_c, 1.0 / cell, out=consts[row + 2], casting="same_kind")
+    z0 = t0 * dz_a
+    z0 += oz_a
+    consts[4] = z0
+    consts[5] = dz_a
+    dzf = consts[5]
+    adz = np.abs(dzf)
     # |d_xy| of the unit direction (sqrt(1 - dz^2): hypot is several times slower;
     # it only scales step bounds, so its rounding near dz = +-1 does not matter)
-    dxy_a = np.sqrt(np.maximum(1.0 - dz_a * dz_a, 0.0))
-    inv_dom = MIN_STEP_CELLS / np.maximum(dxy_a, adz)
-    foot = pixel_angle_rad / np.maximum(adz, 1e-12)
-    f32 = np.float32
-    # per-ray constants, rows of one (K, M) float32 block so compaction is one gather
-    consts = np.empty((10, active.size), dtype=f32)
-    consts[0] = ou64
-    consts[1] = ov64
-    consts[2] = du
-    consts[3] = dv
-    z0_64 = t0 * dz_a
-    z0_64 += oz_a
-    consts[4] = z0_64
-    consts[5] = dz_a
-    lip = surface.max_slope * dxy_a
+    dxy_a = dzf * dzf
+    np.subtract(f32(1.0), dxy_a, out=dxy_a)
+    np.maximum(dxy_a, f32(0.0), out=dxy_a)
+    np.sqrt(dxy_a, out=dxy_a)
+    lip = dxy_a * f32(surface.max_slope)
     lip += adz
-    np.divide(1.0, lip, out=consts[6], casting="same_kind")
-    inv_dom *= cell                                  # minimum step: max(c7, c8 + s c9)
-    consts[7] = inv_dom
-    foot *= inv_dom
-    foot *= 1.0 / cell
-    consts[9] = foot
-    foot *= t0
-    consts[8] = foot
+    np.divide(f32(1.0), lip, out=consts[6])
+    np.maximum(dxy_a, adz, out=dxy_a)
+    np.divide(f32(MIN_STEP_CELLS), dxy_a, out=dxy_a)     # 1 / dominant component, scaled
+    np.multiply(dxy_a, f32(cell), out=consts[7])
+    np.maximum(adz, f32(1e-12), out=adz)
+    np.divide(f32(pixel_angle_rad), adz, out=adz)          # footprint per metre
+    np.multiply(adz, dxy_a, out=consts[9])
+    np.multiply(consts[9], t0, out=consts[8], casting="same_kind")
     sexit = t_exit - t0
     sexit = sexit.astype(f32)
     table = surface.cell_table()
@@ -701,8 +700,8 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
         #    better than a pixel.
         todo = np.flatnonzero(~ok)
         if todo.size:
-            rt = r.take(todo)
-            width = (hi.take(todo) - lo.take(todo)) * np.hypot(du.take(rt), dv.take(rt))
+            width = (hi.take(todo) - lo.take(todo)) * np.hypot(kb[2].take(todo),
+                                                                kb[3].take(todo))
             todo = todo[width <= 2.0]
         for _ in range(refine_steps - 1):
             if not todo.size:
@@ -716,14 +715,13 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
             # 3. still unresolved (rough fields): solve in every cell the bracket
             #    crosses, from 9 points along it (at most 0.22 cell apart), and take
             #    the first root inside the bracket
-            kt, lo_t, hi_t = kb.take(todo, axis=1), lo[todo], hi[todo]
-            best = np.full(todo.size, np.inf, dtype=f32)
+            k9 = np.tile(kb.take(todo, axis=1), 9)            # one solve for all 9 points
+            lo_t, hi_t = np.tile(lo[todo], 9), np.tile(hi[todo], 9)
+            frac = np.repeat(((np.arange(9) + 0.5) / 9.0).astype(f32), todo.size)
+            root, ok_j = _root_in_cell32(k9, lo_t + (hi_t - lo_t) * frac, table, mask, shift)
             slack = f32(1e-6) * (hi_t - lo_t)
-            for j in range(9):
-                guess = lo_t + (hi_t - lo_t) * f32((j + 0.5) / 9.0)
-                root, ok_j = _root_in_cell32(kt, guess, table, mask, shift)
-                ok_j &= (root >= lo_t - slack) & (root <= hi_t + slack)
-                np.minimum(best, np.where(ok_j, root, np.inf), out=best)
+            ok_j &= (root >= lo_t - slack) & (root <= hi_t + slack)
+            best = np.where(ok_j, root, np.inf).reshape(9, todo.size).min(axis=0)
             found = np.isfinite(best)
             sr[todo[found]] = best[found]
             ok[todo[found]] = True
