@@ -627,15 +627,19 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
     # exit needs its own test only when some ray does not descend.
     exit_test = bool(np.any(dz_a >= 0.0))
     f_parked = f32(1e30)
+    # Where no ray's footprint grows past a cell inside the slab, the minimum step is
+    # the cell term c7 throughout (3 passes fewer per step).
+    footprint_steps = bool(np.any(consts[9] * sexit + consts[8] > consts[7]))
     while n_live and steps < max_steps:
         steps += 1
         # Lipschitz-safe step, but at least half a cell (or half the footprint) along
         # the ray's dominant axis.
-        step = consts[9] * s_cur
-        step += consts[8]
+        step = f_cur * consts[6]
         np.maximum(step, consts[7], out=step)
-        lip = f_cur * consts[6]
-        np.maximum(step, lip, out=step)
+        if footprint_steps:
+            foot_step = consts[9] * s_cur
+            foot_step += consts[8]
+            np.maximum(step, foot_step, out=step)
         s_new = step
         s_new += s_cur
         np.minimum(s_new, sexit, out=s_new)
