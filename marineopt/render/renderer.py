@@ -39,8 +39,12 @@ from marineopt.render.surface import periodic_surface, surface_for_scene
 __all__ = ["RENDER_WORKERS", "TILE_RAYS", "RenderResult", "display_srgb", "render_scene",
            "tile_directions", "tile_pool", "tile_rows"]
 
-#: Rays per tile (bounds the working memory: about 2 kB per ray at 16 wavelengths).
-TILE_RAYS = 1 << 15
+#: Rays per tile: one intersection batch (larger batches spend less of the
+#: marcher's time in NumPy's per-call overhead; 2^16 measured fastest on 2 cores).
+TILE_RAYS = 1 << 16
+
+#: Rays shaded at once (bounds the working memory: about 2 kB per ray at 16 wavelengths).
+SHADE_RAYS = 1 << 15
 
 #: Workers that render tiles concurrently (the CPUs this process may run on, at most 8).
 RENDER_WORKERS = max(1, min(8, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
@@ -290,14 +294,28 @@ def _trace(scene, plan, effects, lighting, psurf, origin, d, pix, stats, *, grou
     t_b = time.perf_counter()
     stats["rays_primary"] += d.shape[0]
     stats["march_steps_max"] = max(stats["march_steps_max"], hit.steps)
-    sky = ~hit.hit
+    # shading in chunks of SHADE_RAYS (its spectral temporaries are ~2 kB per ray)
+    for c0 in range(0, d.shape[0], SHADE_RAYS):
+        c1 = min(d.shape[0], c0 + SHADE_RAYS)
+        rad[c0:c1] = _shade(plan, effects, lighting, psurf, d[c0:c1], hit.hit[c0:c1],
+                            hit.position[c0:c1], hit.t[c0:c1], pix, stats)
+    t_c = time.perf_counter()
+    stats["seconds_intersect"] += t_b - t_a
+    stats["seconds_shade"] += t_c - t_b
+    return rad
+
+
+def _shade(plan, effects, lighting, psurf, d, hit, position, t_hit, pix, stats) -> FloatArray:
+    """XYZ radiance of rays ``d`` whose surface hits (``hit``, ``position``, ``t_hit``) are known."""
+    rad = np.empty((d.shape[0], 3))
+    sky = ~hit
     if np.any(sky):
         rad[sky] = shade_sky(lighting, d[sky], xyz=True)
-    idx = np.nonzero(hit.hit)[0]
+    idx = np.nonzero(hit)[0]
     if idx.size:
         dh = d[idx]
-        p = hit.position[idx]
-        t = hit.t[idx]
+        p = position[idx]
+        t = t_hit[idx]
         # Footprint of the pixel on the surface, along the view (the larger side).
         footprint = FOOTPRINT_SCALE * t * pix / np.maximum(np.abs(dh[:, 2]), 1e-6)
         slopes = psurf.filtered(p[:, 0], p[:, 1], footprint)
@@ -321,9 +339,6 @@ def _trace(scene, plan, effects, lighting, psurf, origin, d, pix, stats, *, grou
                              foam_on=effects.get("foam", True),
                              occlusion_on=effects.get("reflection_occlusion", False),
                              occluded=occluded, xyz=True)
-    t_c = time.perf_counter()
-    stats["seconds_intersect"] += t_b - t_a
-    stats["seconds_shade"] += t_c - t_b
     return rad
 
 
