@@ -177,15 +177,22 @@ def test_failing_tile_in_a_worker_process_raises_in_the_parent():
             raise ValueError("tile 3 failed")
         return item
 
-    pool = rr.tile_pool(boom, 6, workers=2)
+    pool = rr.tile_pool(boom, 8, workers=2)
+    assert pool.kind == "processes"
     try:
         with pytest.raises(ValueError, match="tile 3 failed"):
-            list(pool.map(range(6)))
+            list(pool.map(range(8)))
     finally:
         pool.close()
     # the pool lock is released: a second pool can be made
-    pool = rr.tile_pool(lambda i: i * i, 4, workers=2)
+    pool = rr.tile_pool(lambda i: i * i, 8, workers=2)
     try:
-        assert list(pool.map(range(4))) == [0, 1, 4, 9]
+        assert list(pool.map(range(8))) == [i * i for i in range(8)]
+    finally:
+        pool.close()
+    # too few items per worker to earn back a fork: threads
+    pool = rr.tile_pool(lambda i: i, 3, workers=2)
+    try:
+        assert pool.kind == "threads" and list(pool.map(range(3))) == [0, 1, 2]
     finally:
         pool.close()

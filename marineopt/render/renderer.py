@@ -50,6 +50,11 @@ SHADE_RAYS = 1 << 15
 RENDER_WORKERS = max(1, min(8, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
                             else (os.cpu_count() or 1)))
 
+#: Fewer tiles per worker than this run on threads: forking costs ~50 ms (more in a
+#: large process), which a 192x108 frame (2 tiles) does not earn back; at 640x360
+#: (15 tiles) processes and threads were equally fast, the shading releasing the GIL.
+FORK_MIN_ITEMS_PER_WORKER = 4
+
 #: The tile function the forked workers run (set by :func:`tile_pool` before it forks).
 _TILE_JOB: Callable[[Any], Any] | None = None
 _POOL_LOCK = threading.Lock()
@@ -121,14 +126,16 @@ def tile_pool(fn: Callable[[Any], Any], n_items: int, *, workers: int | None = N
     """A pool that maps ``fn`` over ``n_items`` work items on the render workers.
 
     Forked processes (``fn`` and everything it refers to are inherited, not
-    pickled; its results are pickled back) where the platform can fork and more
-    than one worker is useful, else a thread pool, else inline. Returns an object
-    with ``map(items)`` (results in order) and ``close()``.
+    pickled; its results are pickled back) where the platform can fork and there
+    are at least :data:`FORK_MIN_ITEMS_PER_WORKER` items per worker, else a thread
+    pool, else (one worker) inline. Returns an object with ``map(items)``
+    (results in order) and ``close()``.
     """
     workers = max(1, min(RENDER_WORKERS if workers is None else workers, n_items))
     if workers == 1:
         return _Inline(fn)
-    if "fork" in multiprocessing.get_all_start_methods():
+    if n_items >= FORK_MIN_ITEMS_PER_WORKER * workers and (
+            "fork" in multiprocessing.get_all_start_methods()):
         return _ForkedPool(fn, workers)
     return _ThreadPool(fn, workers)
 
