@@ -602,10 +602,8 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
                 sg += fg
             tstart = np.zeros(g)
             tstart[gi] = tg + sg
-            s_cur = np.repeat(tstart, group).take(active)
-            s_cur -= t0
-            np.maximum(s_cur, 0.0, out=s_cur)
-            s_cur = s_cur.astype(f32)
+            np.subtract(tstart.take(active // group), t0, out=s_cur, casting="same_kind")
+            np.maximum(s_cur, f32(0.0), out=s_cur)
             np.minimum(s_cur, sexit, out=s_cur)
     f_cur = f_at(consts, s_cur)
     # Rays that start below the surface (never for a camera above the waves).
