@@ -37,6 +37,7 @@ import datetime as _dt
 import functools
 import os
 import platform
+import resource
 import sys
 import time
 from pathlib import Path
@@ -68,17 +69,22 @@ class Row(NamedTuple):
 def best_time(func: Callable[[], object], repeats: int = 3) -> tuple[float, object]:
     """Minimum CPU time of this process over ``repeats`` calls [s].
 
-    CPU time (all threads of this process, ``time.process_time``) rather than wall
-    time: the machine is shared, and another job's load inflates wall time but not
-    the work this process does. Multi-threaded FFTs count every thread's time. Calls
-    shorter than 20 ms are repeated up to 30 times.
+    CPU time (all threads of this process and of the worker processes it waited
+    for: ``time.process_time`` plus ``RUSAGE_CHILDREN``) rather than wall time: the machine is shared, and another
+    job's load inflates wall time but not the work this process does. Multi-threaded
+    FFTs count every thread's time. Calls shorter than 20 ms are repeated up to 30
+    times.
     """
+    def cpu() -> float:
+        c = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return time.process_time() + c.ru_utime + c.ru_stime
+
     best, out = np.inf, None
     n = 0
     while n < repeats or (best < 0.02 and n < 30):  # short calls: more repeats, less noise
-        t0 = time.process_time()
+        t0 = cpu()
         out = func()
-        best = min(best, time.process_time() - t0)
+        best = min(best, cpu() - t0)
         n += 1
     return best, out
 

@@ -67,6 +67,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import resource
 import time
 from pathlib import Path
 
@@ -115,6 +116,12 @@ print(float(mi.TensorXf(img).numpy().mean()))
 
 
 # --------------------------------------------------------------------------- set-up
+
+def _cpu_s() -> float:
+    """CPU seconds of this process (all threads) and of its waited-for children."""
+    c = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + c.ru_utime + c.ru_stime
+
 def _lib_llvm_candidates() -> list[tuple[int, str]]:
     """(major version, path) of the libLLVM shared libraries on the system, newest first."""
     found = {}
@@ -324,7 +331,8 @@ def time_marineopt(scene, repeats: int, *, effects=None):
     Returns a dict: ``first_s`` (the first ``render_scene`` call in this process,
     caches cold), ``frame_s`` (best of ``repeats`` further calls; the renderer
     keeps its sky/IOP tables between calls), ``setup_s`` and ``intersect_s`` of
-    that call, ``cpu_s`` (process CPU time of that call, all threads) and
+    that call, ``cpu_s`` (CPU time of that call: all threads, and the forked tile
+    workers it waited for) and
     ``image`` (luminance relative to the sky).
     """
     from marineopt.render.renderer import render_scene
@@ -334,9 +342,9 @@ def time_marineopt(scene, repeats: int, *, effects=None):
     out = {}
     best, keep = math.inf, None
     for k in range(repeats + 1):
-        c0, t0 = time.process_time(), time.perf_counter()
+        c0, t0 = _cpu_s(), time.perf_counter()
         res = render_scene(scene)
-        dt, dc = time.perf_counter() - t0, time.process_time() - c0
+        dt, dc = time.perf_counter() - t0, _cpu_s() - c0
         if k == 0:
             out["first_s"] = dt
         elif dt < best:
@@ -364,9 +372,9 @@ def time_mitsuba(mi, scene_dict, repeats: int, reference_spp: int):
     t_first = time.perf_counter() - t0
     best, cpu = math.inf, math.nan
     for k in range(repeats):
-        c0, t0 = time.process_time(), time.perf_counter()
+        c0, t0 = _cpu_s(), time.perf_counter()
         img_k = np.array(mi.render(sc, spp=1, seed=1 + k))
-        dt, dc = time.perf_counter() - t0, time.process_time() - c0
+        dt, dc = time.perf_counter() - t0, _cpu_s() - c0
         if dt < best:
             best, img, cpu = dt, img_k, dc
     ref = None
@@ -546,7 +554,8 @@ def record(rows, variant, variant_note, mitsuba_version, reach_m) -> None:
         "size's kernels); "
         "marineopt's frame is a `render_scene` call after a first one (its sky and IOP "
         "tables are cached between calls); cold = marineopt's first call against Mitsuba's "
-        "load + first render. CPU = process CPU time of the frame (both threads).",
+        "load + first render. CPU = CPU time of the frame (all threads, and marineopt's "
+        "forked tile workers).",
         "",
         "| size | Mitsuba load s | Mitsuba first render s | Mitsuba frame s (CPU s) "
         "| marineopt first call s | marineopt frame s (CPU s) | marineopt setup s "

@@ -182,7 +182,9 @@ def main() -> None:
                   f"{RENDER_WORKERS} workers); best of 3, ray directions made before the clock "
                   "starts.", "",
               "Planner saving (960x540, balanced): as planned vs every effect forced on "
-              "(multisampling included, so 'all on' renders 4 samples per pixel).", "",
+              "(multisampling included, so 'all on' renders 4 samples per pixel). A ratio "
+              "below 1: the scene plans nearly every effect, and forcing them all skips the "
+              "planner's probe renders.", "",
               "| scene | planned [s] | all on [s] | ratio | effects on as planned |",
               "|---|---|---|---|---|"]
     for label, p, f in saving:
@@ -200,9 +202,9 @@ def main() -> None:
                   "above the waves), slope-bounded steps from the ray's analytic entry into the "
                   "height slab, a footprint-scaled minimum step, float32 state with one 16-byte "
                   "gather of a cell's bilinear coefficients per lookup, compaction only when a "
-                  "quarter of the rays have finished, then the bracket solved in float64 from the "
+                  "quarter of the rays have finished, then the crossing solved in float32 from the "
                   "cell's exact quadratic along the ray. Its cost is the NumPy passes over the "
-                  "active rays, about 36 per march step.", END]
+                  "active rays, about 30 per march step.", END]
     record_section("render", "\n".join(lines))
 
 
