@@ -605,7 +605,7 @@ def _traced_probe(scene, lighting, psurf, cam, intersection: str, occlusion_rays
     """
     from types import SimpleNamespace
 
-    from marineopt.render.renderer import _trace
+    from marineopt.render.renderer import _trace, pixel_sample_directions
 
     gx, gy = _probe_pixels(cam, n_pixels)
     n = gx.size
@@ -616,20 +616,7 @@ def _traced_probe(scene, lighting, psurf, cam, intersection: str, occlusion_rays
              "seconds_intersect": 0.0, "seconds_shade": 0.0}
     images: dict[int, dict[bool, np.ndarray]] = {}
     for spp, occ_states in states.items():
-        px = np.repeat(gx, spp)
-        py = np.repeat(gy, spp)
-        if spp > 1:
-            rng = np.random.default_rng([scene.surface.seed, spp])
-            k = round(spp ** 0.5)
-            if k * k == spp:
-                sub = np.tile(np.arange(spp), n)
-                ox = ((sub % k) + rng.random(px.size)) / k
-                oy = ((sub // k) + rng.random(px.size)) / k
-            else:
-                ox, oy = rng.random(px.size), rng.random(px.size)
-        else:
-            ox = oy = np.full(px.size, 0.5)
-        d = cam.ray_directions(px + ox, py + oy)
+        d = pixel_sample_directions(cam, gx, gy, spp, [scene.surface.seed, spp])
         # consecutive rays are one pixel's samples (``group``), as in the renderer's tiles
         images[spp] = {
             occ: _trace(scene, plan, {**effects, "reflection_occlusion": occ}, lighting, psurf,

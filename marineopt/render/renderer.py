@@ -36,8 +36,8 @@ from marineopt.render.plan import RenderPlan, plan_scene
 from marineopt.render.shade import build_lighting, mean_facet, shade_sea, shade_sky
 from marineopt.render.surface import periodic_surface, surface_for_scene
 
-__all__ = ["RENDER_WORKERS", "TILE_RAYS", "RenderResult", "display_srgb", "render_scene",
-           "tile_directions", "tile_pool", "tile_rows"]
+__all__ = ["RENDER_WORKERS", "TILE_RAYS", "RenderResult", "display_srgb",
+           "pixel_sample_directions", "render_scene", "tile_directions", "tile_pool", "tile_rows"]
 
 #: Rays per tile: one intersection batch (larger batches spend less of the
 #: marcher's time in NumPy's per-call overhead; 2^16 measured fastest on 2 cores).
@@ -254,16 +254,24 @@ def tile_rows(scene, plan: RenderPlan) -> list[tuple[int, int, int]]:
 def tile_directions(cam, seed: int, spp: int, tile: int, r0: int, r1: int) -> FloatArray:
     """Unit primary-ray directions of image rows ``r0:r1``, ``spp`` consecutive samples per pixel.
 
-    One sample at the pixel centre, or, for ``spp > 1``, jittered samples from a
-    generator seeded by ``(seed, tile)``: stratified on a sqrt(spp) grid when
-    spp is a square, else uniform over the pixel. Pixels are in row-major order.
+    Pixels in row-major order; the samples are :func:`pixel_sample_directions`'s
+    with the generator seeded by ``(seed, tile)``.
     """
-    w = cam.width
-    jj, ii = np.mgrid[r0:r1, 0:w]
-    ii = np.repeat(ii.ravel(), spp).astype(float)
-    jj = np.repeat(jj.ravel(), spp).astype(float)
+    jj, ii = np.mgrid[r0:r1, 0:cam.width]
+    return pixel_sample_directions(cam, ii.ravel(), jj.ravel(), spp, [seed, tile])
+
+
+def pixel_sample_directions(cam, px, py, spp: int, key) -> FloatArray:
+    """Unit directions of ``spp`` consecutive samples in each pixel ``(px, py)`` [pixels].
+
+    One sample at the pixel centre, or, for ``spp > 1``, jittered samples from a
+    generator seeded by ``key``: stratified on a sqrt(spp) grid when spp is a
+    square, else uniform over the pixel.
+    """
+    ii = np.repeat(np.asarray(px), spp).astype(float)
+    jj = np.repeat(np.asarray(py), spp).astype(float)
     if spp > 1:
-        rng = np.random.default_rng([seed, tile])
+        rng = np.random.default_rng(key)
         k = int(round(spp ** 0.5))
         if k * k == spp:
             s = np.tile(np.arange(spp), ii.size // spp)
