@@ -10,7 +10,9 @@ Three accuracy levels (DESIGN.md, "Rendering"):
     without end. Each step is bounded by the field's maximum slope (a
     Lipschitz bound, so the first crossing cannot be stepped over), and never
     shorter than half a cell or half the pixel's footprint (so grazing rays
-    cost O(log distance) steps), then a bracketing refinement.
+    cost O(log distance) steps); a pixel's samples first march one bounding
+    cone together [4]_, and the crossing is the root of the cell's exact
+    quadratic along the ray.
 ``mesh``
     Exact intersection with the triangle mesh of the patch (two triangles per
     cell, Moller-Trumbore), tiled over the rays' range: the reference.
