@@ -27,6 +27,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from marineopt.export.mesh import grid_faces  # the exported mesh's own triangulation
+
 __all__ = [
     "RGB_WAVELENGTHS_NM",
     "grid_faces",
@@ -44,20 +46,6 @@ __all__ = [
 #: extinction (nominal red, green and blue band centres; a choice, not a datum).
 #: With albedo 0 and no bottom the value does not change the image (see the bench).
 RGB_WAVELENGTHS_NM = (600.0, 550.0, 450.0)
-
-
-def grid_faces(mx: int, my: int | None = None) -> np.ndarray:
-    """Two counter-clockwise (seen from +z) triangles per cell of an mx x my vertex grid.
-
-    Vertex ``(iy, ix)`` has index ``iy * mx + ix``; returns ``(2 (mx-1)(my-1), 3)`` int64.
-    """
-    my = mx if my is None else my
-    iy, ix = np.meshgrid(np.arange(my - 1), np.arange(mx - 1), indexing="ij")
-    a = (iy * mx + ix).ravel()
-    b = a + 1
-    c = a + mx + 1
-    d = a + mx
-    return np.concatenate([np.stack([a, b, c], axis=1), np.stack([a, c, d], axis=1)])
 
 
 def tiled_grid(vertices: np.ndarray, normals: np.ndarray, n: int, size_m: float,

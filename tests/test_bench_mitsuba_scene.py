@@ -32,19 +32,6 @@ def _height(x, y, size_m):
     return 0.3 * np.sin(2 * np.pi * x / size_m) * np.cos(4 * np.pi * y / size_m)
 
 
-def test_grid_faces_count_and_counter_clockwise():
-    mx, my = 5, 3
-    f = ms.grid_faces(mx, my)
-    assert f.shape == (2 * (mx - 1) * (my - 1), 3)
-    # flat grid with unit spacing: every triangle's normal must be +z (CCW seen from above)
-    iy, ix = np.mgrid[0:my, 0:mx]
-    p = np.stack([ix.ravel(), iy.ravel(), np.zeros(mx * my)], -1).astype(float)
-    nz = np.cross(p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]])[:, 2]
-    assert np.all(nz > 0)
-    # each cell's two triangles have area 1/2 each: total = number of cells
-    assert nz.sum() / 2 == pytest.approx((mx - 1) * (my - 1), abs=1e-12)
-
-
 def test_tiled_grid_is_the_periodic_surface_without_gaps():
     n, size = 8, 10.0
     v, nn = _periodic_grid(n, size)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from marineopt._io import OutputExistsError
-from marineopt.export.mesh import MESH_FORMATS, numbered_paths, write_surface_mesh
+from marineopt.export.mesh import MESH_FORMATS, grid_faces, numbered_paths, write_surface_mesh
 from marineopt.waves.synthesis import WaveField
 
 pv = pytest.importorskip("pyvista")
@@ -118,3 +118,16 @@ def test_numbered_paths(tmp_path):
     ps = numbered_paths(tmp_path / "surf.glb", 3)
     assert [p.name for p in ps] == ["surf_0000.glb", "surf_0001.glb", "surf_0002.glb"]
     assert numbered_paths("a.vtk", 12345)[-1].name == "a_12344.vtk"
+
+
+def test_grid_faces_count_and_counter_clockwise():
+    mx, my = 5, 3
+    f = grid_faces(mx, my)
+    assert f.shape == (2 * (mx - 1) * (my - 1), 3)
+    # flat grid with unit spacing: every triangle's normal must be +z (CCW seen from above)
+    iy, ix = np.mgrid[0:my, 0:mx]
+    p = np.stack([ix.ravel(), iy.ravel(), np.zeros(mx * my)], -1).astype(float)
+    nz = np.cross(p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]])[:, 2]
+    assert np.all(nz > 0)
+    # each cell's two triangles have area 1/2 each: total = number of cells
+    assert nz.sum() / 2 == pytest.approx((mx - 1) * (my - 1), abs=1e-12)

@@ -31,7 +31,7 @@ import numpy as np
 
 from marineopt._io import atomic_path, check_writable
 
-__all__ = ["MESH_FORMATS", "write_surface_mesh", "numbered_paths", "mesh_format"]
+__all__ = ["MESH_FORMATS", "grid_faces", "mesh_format", "numbered_paths", "write_surface_mesh"]
 
 #: suffix -> writer library
 MESH_FORMATS: dict[str, str] = {
@@ -62,13 +62,18 @@ def numbered_paths(path: str | os.PathLike, count: int) -> list[Path]:
     return [p.with_name(f"{p.stem}_{i:0{digits}d}{p.suffix}") for i in range(count)]
 
 
-def _grid_faces(n: int) -> np.ndarray:
-    """Two counter-clockwise (seen from +z) triangles per grid cell, ``((n-1)^2 * 2, 3)``."""
-    iy, ix = np.meshgrid(np.arange(n - 1), np.arange(n - 1), indexing="ij")
-    a = (iy * n + ix).ravel()
+def grid_faces(mx: int, my: int | None = None) -> np.ndarray:
+    """Two counter-clockwise (seen from +z) triangles per cell of an mx x my vertex grid.
+
+    Vertex ``(iy, ix)`` has index ``iy * mx + ix``; returns ``(2 (mx-1)(my-1), 3)`` int64,
+    the cells split along the (i, j)-(i+1, j+1) diagonal.
+    """
+    my = mx if my is None else my
+    iy, ix = np.meshgrid(np.arange(my - 1), np.arange(mx - 1), indexing="ij")
+    a = (iy * mx + ix).ravel()
     b = a + 1
-    c = a + n + 1
-    d = a + n
+    c = a + mx + 1
+    d = a + mx
     return np.concatenate([np.stack([a, b, c], axis=1), np.stack([a, c, d], axis=1)])
 
 
@@ -112,7 +117,7 @@ def _write_pyvista(tmp: Path, suffix: str, n, pts, height, slope, normals, foam)
 def _write_trimesh(tmp: Path, suffix: str, n, pts, height, slope, normals, foam) -> None:
     import trimesh
 
-    mesh = trimesh.Trimesh(vertices=pts, faces=_grid_faces(n), vertex_normals=normals,
+    mesh = trimesh.Trimesh(vertices=pts, faces=grid_faces(n), vertex_normals=normals,
                            process=False)
     if suffix == ".ply":
         mesh.vertex_attributes["height"] = height
