@@ -323,7 +323,9 @@ def _cell_index(u, v, mask: int, shift: int):
     iu = fu.astype(np.int32)
     iu &= mask
     idx |= iu
-    return idx, u - fu, v - fv
+    np.subtract(u, fu, out=fu)    # the fractions, in the floors' arrays
+    np.subtract(v, fv, out=fv)
+    return idx, fu, fv
 
 
 def _root_in_cell32(k, s, table, mask: int, shift: int):
@@ -530,16 +532,7 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
     mask = n - 1
 
     def height32(u, v):
-        fu = np.floor(u)
-        fv = np.floor(v)
-        idx = fv.astype(np.int32)
-        idx &= mask
-        idx <<= shift
-        iu = fu.astype(np.int32)
-        iu &= mask
-        idx |= iu
-        np.subtract(u, fu, out=fu)
-        np.subtract(v, fv, out=fv)
+        idx, fu, fv = _cell_index(u, v, mask, shift)
         c = table.take(idx).view(f32).reshape(-1, 4)
         h = c[:, 3] * fv
         h += c[:, 1]
