@@ -61,7 +61,7 @@ out = {"frame_s": frame, "stats": {k: v for k, v in res.stats.items() if not isi
        "spp": plan.spp, "intersection": plan.intersection, "wavelengths": plan.wavelengths,
        "effects_on": [k for k, d in plan.effects.items() if d.enabled]}
 if args.get("intersect_only"):
-    import math
+    from marineopt.render.camera import pixel_chord_bound
     from marineopt.render.renderer import tile_directions, tile_pool, tile_rows
     ps = periodic_surface(scene, surface_for_scene(scene, plan=plan))
     cam = camera_for_scene(scene)
@@ -72,7 +72,7 @@ if args.get("intersect_only"):
     def one(i):
         h = intersect(plan.intersection, cam.position, dirs[i], ps,
                       pixel_angle_rad=cam.pixel_angle_rad, group=plan.spp,
-                      group_chord=math.sqrt(2.0) * cam.pixel_angle_rad)
+                      group_chord=pixel_chord_bound(cam.pixel_angle_rad))
         return int(h.hit.sum())
     pool = tile_pool(one, len(dirs))
     try:

@@ -118,14 +118,14 @@ def test_cone_grouped_march_gives_the_same_hits(rng):
 def test_renderer_pixel_samples_lie_within_the_cone_chord():
     # the renderer groups a pixel's spp samples with chord sqrt(2) * pixel angle:
     # check that bound on a wide-angle camera at the image centre and corners
-    from marineopt.render.camera import PinholeCamera
+    from marineopt.render.camera import PinholeCamera, pixel_chord_bound
     from marineopt.render.renderer import tile_directions
 
     cam = PinholeCamera.looking(np.array([0.0, 0.0, 5.0]), np.array([1.0, 0.0, -0.3]),
                                 fov_deg=100.0, width=64, height=48)
     d = tile_directions(cam, 7, 16, 0, 0, cam.height).reshape(cam.height, cam.width, 16, 3)
     chord = np.linalg.norm(d - d[:, :, :1], axis=3).max()
-    assert chord <= np.sqrt(2.0) * cam.pixel_angle_rad
+    assert chord <= pixel_chord_bound(cam.pixel_angle_rad)
     assert chord > 0.5 * cam.pixel_angle_rad       # the bound is not vacuous
 
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from marineopt._typing import FloatArray
 
-__all__ = ["PinholeCamera", "camera_for_scene", "direction_from_angles"]
+__all__ = ["PinholeCamera", "camera_for_scene", "direction_from_angles", "pixel_chord_bound"]
 
 
 def direction_from_angles(elevation_deg: float, azimuth_deg: float) -> FloatArray:
@@ -107,6 +107,18 @@ class PinholeCamera(NamedTuple):
         rows = rows or slice(0, self.height)
         jj, ii = np.mgrid[rows, 0:self.width]
         return ii + 0.5, jj + 0.5
+
+
+def pixel_chord_bound(pixel_angle_rad: float) -> float:
+    """Bound on |d_i - d_j| for unit directions through one pixel of a pinhole camera. [unitless]
+
+    On the image plane at unit distance a pixel is a square of side
+    ``pixel_angle_rad`` (the pitch, :attr:`PinholeCamera.pixel_angle_rad`), so two
+    points of it are at most sqrt(2) pitches apart; the angle between their
+    directions is at most that distance over the eye's distance to the segment
+    (>= 1), and the chord between unit vectors is at most the angle.
+    """
+    return math.sqrt(2.0) * pixel_angle_rad
 
 
 def camera_for_scene(scene) -> PinholeCamera:

@@ -8,7 +8,7 @@ scene gives the same bytes.
 
 Tiles run in :data:`RENDER_WORKERS` forked worker processes where the platform
 can fork (a thread pool elsewhere). Threads were measured to give only
-1.1-1.3x on 2 cores: the marcher's NumPy passes over a tile's ~32k rays are
+1.1-1.3x on 2 cores: the marcher's NumPy passes over a tile's tens of thousands of rays are
 short enough that the GIL, taken between them, serialises the threads, while
 two processes reach 1.7-1.8x (``benchmarks/RESULTS.md``). The children inherit
 the scene, the lighting tables and the surface by fork (copy on write) and send
@@ -18,7 +18,6 @@ back only each tile's float32 XYZ rows.
 from __future__ import annotations
 
 import functools
-import math
 import multiprocessing
 import os
 import threading
@@ -30,7 +29,7 @@ from typing import Any, Callable
 import numpy as np
 
 from marineopt._typing import FloatArray
-from marineopt.render.camera import camera_for_scene
+from marineopt.render.camera import camera_for_scene, pixel_chord_bound
 from marineopt.render.intersect import intersect, intersect_march
 from marineopt.render.plan import RenderPlan, plan_scene
 from marineopt.render.shade import build_lighting, mean_facet, shade_sea, shade_sky
@@ -301,11 +300,9 @@ def _trace(scene, plan, effects, lighting, psurf, origin, d, pix, stats, *, grou
            ) -> FloatArray:
     rad = np.empty((d.shape[0], 3))
     t_a = time.perf_counter()
-    # ``group`` consecutive rays are one pixel's samples: points of one pixel on the
-    # unit-distance image plane are at most sqrt(2) pixel pitches (``pix``) apart, and
-    # the angle (>= the chord) between their directions is at most that distance.
+    # ``group`` consecutive rays are one pixel's samples
     hit = intersect(plan.intersection, origin, d, psurf, pixel_angle_rad=pix, group=group,
-                    group_chord=math.sqrt(2.0) * pix)
+                    group_chord=pixel_chord_bound(pix))
     t_b = time.perf_counter()
     stats["rays_primary"] += d.shape[0]
     stats["march_steps_max"] = max(stats["march_steps_max"], hit.steps)
