@@ -61,18 +61,18 @@ out = {"frame_s": frame, "stats": {k: v for k, v in res.stats.items() if not isi
        "spp": plan.spp, "intersection": plan.intersection, "wavelengths": plan.wavelengths,
        "effects_on": [k for k, d in plan.effects.items() if d.enabled]}
 if args.get("intersect_only"):
-    from marineopt.render.camera import pixel_chord_bound
-    from marineopt.render.renderer import tile_directions, tile_pool, tile_rows
+    from marineopt.render.renderer import (primary_ray_groups, tile_directions, tile_pool,
+                                           tile_rows)
     ps = periodic_surface(scene, surface_for_scene(scene, plan=plan))
     cam = camera_for_scene(scene)
     # the renderer's tiles, samples (jitter, plan.spp per pixel, grouped as the
     # renderer groups them) and worker pool; directions made before the clock starts
     tiles = tile_rows(scene, plan)
     dirs = [tile_directions(cam, scene.surface.seed, plan.spp, k, r0, r1) for k, r0, r1 in tiles]
+    group, chord = primary_ray_groups(cam, plan.spp)
     def one(i):
         h = intersect(plan.intersection, cam.position, dirs[i], ps,
-                      pixel_angle_rad=cam.pixel_angle_rad, group=plan.spp,
-                      group_chord=pixel_chord_bound(cam.pixel_angle_rad))
+                      pixel_angle_rad=cam.pixel_angle_rad, group=group, group_chord=chord)
         return int(h.hit.sum())
     pool = tile_pool(one, len(dirs))
     try:
@@ -177,7 +177,7 @@ def main() -> None:
                       f"with {RENDER_WORKERS} workers (an upper bound: the workers' RSS includes "
                       "pages shared with the main process by fork), target 2048 MiB."]
     lines += ["", "Intersection per frame: the frame's primary rays (its tiles, the planner's "
-                  "samples per pixel with the renderer's jitter, a pixel's samples grouped as the "
+                  "samples per pixel with the renderer's jitter, grouped in cones as the "
                   f"renderer groups them) on the renderer's worker pool ({rows[1][1]['workers']}, "
                   f"{RENDER_WORKERS} workers); best of 3, ray directions made before the clock "
                   "starts.", "",
@@ -198,9 +198,9 @@ def main() -> None:
                   f"({'met' if ratio_bal <= 10 else 'NOT met'}).",
               "", "Note: the marcher is vectorised NumPy over tiles of rays in forked worker "
                   "processes (threads gave 1.1-1.3x on 2 cores, processes 1.7-1.8x): a cone "
-                  "march per pixel (one lookup for the pixel's samples while the cone is safely "
-                  "above the waves), slope-bounded steps from the ray's analytic entry into the "
-                  "height slab, a footprint-scaled minimum step, float32 state with one 16-byte "
+                  "march per pair of pixels (one lookup for their samples while the cone is "
+                  "safely above the waves), slope-bounded steps from the ray's analytic entry "
+                  "into the height slab, a footprint-scaled minimum step, float32 state with one 16-byte "
                   "gather of a cell's bilinear coefficients per lookup, compaction only when a "
                   "quarter of the rays have finished, then the crossing solved in float32 from the "
                   "cell's exact quadratic along the ray. Its cost is the NumPy passes over the "

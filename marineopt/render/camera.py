@@ -109,16 +109,19 @@ class PinholeCamera(NamedTuple):
         return ii + 0.5, jj + 0.5
 
 
-def pixel_chord_bound(pixel_angle_rad: float) -> float:
-    """Bound on |d_i - d_j| for unit directions through one pixel of a pinhole camera. [unitless]
+def pixel_chord_bound(pixel_angle_rad: float, pixels: int = 1) -> float:
+    """Bound on |d_i - d_j| for unit directions through ``pixels`` adjacent pixels of a row.
+
+    [unitless]
 
     On the image plane at unit distance a pixel is a square of side
     ``pixel_angle_rad`` (the pitch, :attr:`PinholeCamera.pixel_angle_rad`), so two
-    points of it are at most sqrt(2) pitches apart; the angle between their
-    directions is at most that distance over the eye's distance to the segment
-    (>= 1), and the chord between unit vectors is at most the angle.
+    points of a row of ``pixels`` of them are at most sqrt(pixels^2 + 1) pitches
+    apart; the angle between their directions is at most that distance over the
+    eye's distance to the segment (>= 1), and the chord between unit vectors is at
+    most the angle.
     """
-    return math.sqrt(2.0) * pixel_angle_rad
+    return math.sqrt(pixels * pixels + 1.0) * pixel_angle_rad
 
 
 def camera_for_scene(scene) -> PinholeCamera:

@@ -10,7 +10,7 @@ Three accuracy levels (DESIGN.md, "Rendering"):
     without end. Each step is bounded by the field's maximum slope (a
     Lipschitz bound, so the first crossing cannot be stepped over), and never
     shorter than half a cell or half the pixel's footprint (so grazing rays
-    cost O(log distance) steps); a pixel's samples first march one bounding
+    cost O(log distance) steps); the samples of a pair of pixels first march one bounding
     cone together [4]_, and the crossing is the root of the cell's exact
     quadratic along the ray.
 ``mesh``
@@ -440,8 +440,10 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
     group, group_chord, cone_steps : int, float, int
         With one origin, rays come in groups of ``group`` consecutive rays whose
         unit directions lie within ``group_chord`` (Euclidean distance) of the
-        group's first one, which the caller guarantees (the renderer passes a
-        pixel's samples): each group's bounding cone is first marched
+        group's first one, which the caller guarantees (the renderer passes the
+        samples of two adjacent pixels,
+        :func:`~marineopt.render.renderer.primary_ray_groups`): each group's
+        bounding cone is first marched
         ``cone_steps`` Lipschitz steps, and its rays start where it stopped. The
         cone start is safe, so the hits do not depend on the grouping except
         through the march's minimum steps. [unitless]
@@ -555,7 +557,7 @@ def intersect_march(origin: FloatArray, d: FloatArray, surface: PeriodicSurface,
     rid = np.arange(active.size, dtype=np.int64)   # position in ``active``
     s_cur = np.zeros(active.size, dtype=f32)
     if group > 1 and origin.ndim == 1 and m % group == 0 and active.size:
-        # Cone tracing [4]_: the rays of a group (a pixel's samples) leave one origin
+        # Cone tracing [4]_: the rays of a group (a few pixels' samples) leave one origin
         # o, and the caller guarantees |d_i - c| <= r for c the group's first
         # direction, so o + t d_i and o + t c are at most t r apart and each member's
         # height above the field is at least f_c(t) - (1 + S) r t: the height of the

@@ -605,6 +605,7 @@ def _traced_probe(scene, lighting, psurf, cam, intersection: str, occlusion_rays
     """
     from types import SimpleNamespace
 
+    from marineopt.render.camera import pixel_chord_bound
     from marineopt.render.renderer import _trace, pixel_sample_directions
 
     gx, gy = _probe_pixels(cam, n_pixels)
@@ -620,7 +621,8 @@ def _traced_probe(scene, lighting, psurf, cam, intersection: str, occlusion_rays
         # consecutive rays are one pixel's samples (``group``), as in the renderer's tiles
         images[spp] = {
             occ: _trace(scene, plan, {**effects, "reflection_occlusion": occ}, lighting, psurf,
-                        cam.position, d, cam.pixel_angle_rad, stats, group=spp)
+                        cam.position, d, cam.pixel_angle_rad, stats, group=spp,
+                        group_chord=pixel_chord_bound(cam.pixel_angle_rad))
             .reshape(n, spp, 3).mean(axis=1) for occ in occ_states}
     return _TracedProbe(int(n), images)
 

@@ -36,7 +36,8 @@ from marineopt.render.shade import build_lighting, mean_facet, shade_sea, shade_
 from marineopt.render.surface import periodic_surface, surface_for_scene
 
 __all__ = ["RENDER_WORKERS", "TILE_RAYS", "RenderResult", "display_srgb",
-           "pixel_sample_directions", "render_scene", "tile_directions", "tile_pool", "tile_rows"]
+           "pixel_sample_directions", "primary_ray_groups", "render_scene", "tile_directions",
+           "tile_pool", "tile_rows"]
 
 #: Rays per tile: one intersection batch (larger batches spend less of the
 #: marcher's time in NumPy's per-call overhead; 2^16 measured fastest on 2 cores).
@@ -205,6 +206,7 @@ def render_scene(scene, *, plan: RenderPlan | None = None,
     effects = {k: plan.enabled(k) for k in plan.effects}
     xyz = np.zeros((h, w, 3), dtype=np.float32)
     pix = cam.pixel_angle_rad
+    group, chord = primary_ray_groups(cam, spp)
     stats = {"rays_primary": 0, "rays_occlusion": 0, "march_steps_max": 0,
              "seconds_intersect": 0.0, "seconds_shade": 0.0}
     def one_tile(item):
@@ -213,7 +215,7 @@ def render_scene(scene, *, plan: RenderPlan | None = None,
         tstats = {"rays_primary": 0, "rays_occlusion": 0, "march_steps_max": 0,
                   "seconds_intersect": 0.0, "seconds_shade": 0.0}
         tile_xyz = _trace(scene, plan, effects, lighting, psurf, cam.position, d, pix, tstats,
-                          group=spp)
+                          group=group, group_chord=chord)
         if spp > 1:
             tile_xyz = tile_xyz.reshape(-1, spp, 3).mean(axis=1)
         return r0, r1, tile_xyz.reshape(r1 - r0, w, 3).astype(np.float32), tstats
@@ -296,13 +298,25 @@ def _periodic_surface_cached(wind, temperatures, surface, waves: bool, choppy: b
     return periodic_surface(scene, surface_for_scene(scene, plan=plan))
 
 
-def _trace(scene, plan, effects, lighting, psurf, origin, d, pix, stats, *, group: int = 1
-           ) -> FloatArray:
+def primary_ray_groups(cam, spp: int) -> tuple[int, float]:
+    """The cone groups of the renderer's primary rays: ``(rays per group, chord bound)``.
+
+    A tile's rays are whole rows of pixels, ``spp`` consecutive samples each, so a
+    pair of adjacent pixels of a row is ``2 spp`` consecutive rays when the width
+    is even (one pixel otherwise); pairs measured ~4 % faster than single pixels
+    (``benchmarks/RESULTS.md``). The chord bound is :func:`pixel_chord_bound`'s.
+    """
+    pixels = 2 if cam.width % 2 == 0 else 1
+    return spp * pixels, pixel_chord_bound(cam.pixel_angle_rad, pixels)
+
+
+def _trace(scene, plan, effects, lighting, psurf, origin, d, pix, stats, *, group: int = 1,
+           group_chord: float = 0.0) -> FloatArray:
     rad = np.empty((d.shape[0], 3))
     t_a = time.perf_counter()
-    # ``group`` consecutive rays are one pixel's samples
+    # groups of ``group`` consecutive rays within ``group_chord`` (see intersect_march)
     hit = intersect(plan.intersection, origin, d, psurf, pixel_angle_rad=pix, group=group,
-                    group_chord=pixel_chord_bound(pix))
+                    group_chord=group_chord)
     t_b = time.perf_counter()
     stats["rays_primary"] += d.shape[0]
     stats["march_steps_max"] = max(stats["march_steps_max"], hit.steps)
@@ -318,7 +332,7 @@ def _trace(scene, plan, effects, lighting, psurf, origin, d, pix, stats, *, grou
 
 
 def _shade(plan, effects, lighting, psurf, d, hit, position, t_hit, pix, stats) -> FloatArray:
-    """XYZ radiance of rays ``d`` whose surface hits (``hit``, ``position``, ``t_hit``) are known."""
+    """XYZ radiance of rays ``d`` with known surface hits (``hit``, ``position``, ``t_hit``)."""
     rad = np.empty((d.shape[0], 3))
     sky = ~hit
     if np.any(sky):
