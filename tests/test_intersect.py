@@ -135,3 +135,78 @@ def test_renderer_cone_groups_lie_within_their_chord_bound():
     pairs = d.reshape(-1, group, 3)
     chord2 = np.linalg.norm(pairs - pairs[:, :1], axis=2).max()
     assert 1.5 * cam.pixel_angle_rad < chord2 <= bound
+
+
+def test_march_hits_lie_on_surface_and_are_first(rng):
+    s = _random_surface(rng)
+    d = _rays(rng, 400, min_down=0.02)
+    o = np.array([0.3, -0.7, 2.5])
+    hit = intersect_march(o, d, s)
+    p = hit.position
+    resid = np.abs(p[:, 2] - s.height_at(p[:, 0], p[:, 1]))
+    # the in-cell solve is exact up to float32 round-off
+    assert hit.hit.all() and resid.max() < F32_TOL_M
+    # The minimum step (half a cell) may clip a crest thinner than one step: the
+    # missed penetration is at most Lipschitz * step / 2 (f > 0 at both ends).
+    f = _f_before_hit(o, d, hit.t, s)
+    step = 0.5 * s.cell_m / np.maximum(np.hypot(d[:, 0], d[:, 1]), np.abs(d[:, 2]))
+    lip = np.abs(d[:, 2]) + s.max_slope * np.hypot(d[:, 0], d[:, 1])
+    assert (f.min(axis=1) > -lip * step / 2.0).all()
+
+
+def _f_before_hit(o, d, t, s):
+    ts = t[:, None] * np.linspace(0.0, 0.999, 400)[None, :]
+    q = o + ts[..., None] * d[:, None, :]
+    return q[..., 2] - s.height_at(q[..., 0], q[..., 1])
+
+
+def test_march_finds_first_crossing_on_smooth_field(rng):
+    # a well-resolved smooth field (8+ cells per wavelength): no crest is thinner
+    # than the minimum step, so the first crossing is found
+    s = _separable_surface()
+    d = _rays(rng, 400, min_down=0.02)
+    o = np.array([0.3, -0.7, 2.5])
+    hit = intersect_march(o, d, s)
+    assert (_f_before_hit(o, d, hit.t, s) > -1e-9).all()
+
+
+def test_rays_going_up_miss_and_spawned_rays_do_not_rehit(rng):
+    s = _separable_surface()
+    up = np.array([[0.0, 0.0, 1.0], [0.3, 0.1, 0.9]])
+    up /= np.linalg.norm(up, axis=1, keepdims=True)
+    assert not intersect_march(np.array([0.0, 0.0, 2.0]), up, s).hit.any()
+    # pbrt's re-intersection test: leave the surface upwards from hit points
+    d = _rays(rng, 200)
+    hit = intersect_march(np.array([0.0, 0.0, 3.0]), d, s)
+    start = hit.position + np.array([0.0, 0.0, 1e-3])  # the renderer's spawn offset
+    sec = intersect_march(start, np.broadcast_to([0.0, 0.0, 1.0], start.shape), s)
+    assert not sec.hit.any()
+
+
+def test_max_slope_bounds_bilinear_gradient(rng):
+    s = _random_surface(rng)
+    u = rng.uniform(0, N, 5000)
+    v = rng.uniform(0, N, 5000)
+    e = 1e-6
+    gx = (bilinear_periodic(s.height, u + e, v) - bilinear_periodic(s.height, u - e, v)) / (2 * e)
+    gy = (bilinear_periodic(s.height, u, v + e) - bilinear_periodic(s.height, u, v - e)) / (2 * e)
+    assert (np.hypot(gx, gy) / s.cell_m <= s.max_slope * (1 + 1e-6)).all()
+
+
+def test_filtered_slopes_levels(rng):
+    sx = rng.normal(size=(N, N)) * 0.1
+    sy = rng.normal(size=(N, N)) * 0.2
+    s = PeriodicSurface.from_grids(np.zeros((N, N)), sx, sy, size_m=L,
+                                   subgrid_slope_variance=0.01)
+    x = np.arange(N) * s.cell_m
+    f = s.filtered(x, np.zeros(N), np.full(N, 1e-3))  # below one cell: level 0, at the nodes
+    # The pyramid is read in float32 (half the memory traffic): each stored moment
+    # carries a relative rounding of at most 2^-24 = 6e-8, so the tolerances are
+    # float32's: 1e-6 relative on a slope, and on a variance E[s^2] - E[s]^2 an
+    # absolute 1e-8 (rounding of moments E[s^2] <= 0.2 here: < 1.2e-8 / 2 each).
+    np.testing.assert_allclose(f.sx, sx[0], rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(f.var_x, 0.01, atol=1e-8)
+    # footprint larger than the patch: the patch mean and its total variance
+    g = s.filtered(np.array([3.3]), np.array([7.7]), np.array([1e4]))
+    np.testing.assert_allclose(g.sx, sx.mean(), atol=1e-8)
+    np.testing.assert_allclose(g.var_y, sy.var() + 0.01, rtol=1e-6)
