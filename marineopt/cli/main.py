@@ -24,6 +24,7 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
     "sky": ("sky", "sky", "Render the Preetham sky to an image; zenith values."),
     "render": ("render", "render", "Render a scene or preset to an image."),
     "presets": ("render", "presets", "List the built-in scene presets."),
+    "figures": ("figures", "figures", "Render the paper's figures as captioned contact sheets."),
     "validate": ("validate", "validate", "Check the physics against published tables; write a report."),
 }
 

@@ -119,8 +119,17 @@ def render_figure(figure: Figure, *,
 
 
 def _wrap(items: Sequence[str], width_px: float) -> list[str]:
+    """Caption items joined by commas into lines of at most ``width_px``, breaking between
+    items (an item longer than a line is wrapped inside)."""
     chars = max(12, int(width_px / _CHAR_PX))
-    return textwrap.wrap(", ".join(items), width=chars) if items else []
+    lines: list[str] = []
+    for k, item in enumerate(items):
+        item += "," if k < len(items) - 1 else ""
+        if lines and len(lines[-1]) + 1 + len(item) <= chars:
+            lines[-1] += " " + item
+        else:
+            lines += textwrap.wrap(item, width=chars) or [item]
+    return lines
 
 
 def compose_sheet(figure: Figure, panels: Sequence[PanelResult], path: str | os.PathLike, *,
