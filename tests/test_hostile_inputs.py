@@ -84,6 +84,8 @@ BASE: dict[str, list[str]] = {
                "--out", "r.npy", "--overwrite", "--json", "--quiet"],
     "presets": ["--json"],
     "validate": ["--out", "report", "--quiet", "--json"],
+    "figures": ["--out", "figs", "--only", "fig6", "--width", "8", "--height", "6", "--quality",
+                "draft", "--overwrite", "--quiet", "--json"],
 }
 #: Options that only act together with others get their own base.
 CONTEXT: dict[tuple[str, str], list[str]] = {

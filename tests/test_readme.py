@@ -19,7 +19,7 @@ output (stdout and stderr interleaved, as a terminal shows them):
 * a command whose shown output contains ``Error:`` must exit non-zero, any other 0;
 * every file the command names with ``--out``/``-o``/``--plot``/``--csv``/``>`` must
   exist afterwards and load (PNG, ``.npy``, meshes with PyVista/trimesh, TOML, CSV,
-  a report directory's ``report.html``).
+  a report directory's ``report.html``, a figures directory's PNGs).
 
 These are regression checks: the shown outputs are marineopt's own. After the CLI
 changes on purpose, regenerate the shown outputs (elisions kept) with::
@@ -179,9 +179,12 @@ def check_file(path: str) -> str | None:
 def load(path: Path) -> None:
     """Load PATH with a reader for its kind (raises when it cannot)."""
     suffix = path.suffix.lower()
-    if path.is_dir():
-        if not (path / "report.html").is_file():
-            raise FileNotFoundError("no report.html in the directory")
+    if path.is_dir():  # a validation report, or a directory of figure sheets
+        sheets = sorted(path.glob("*.png"))
+        if not (path / "report.html").is_file() and not sheets:
+            raise FileNotFoundError("no report.html or PNG in the directory")
+        for sheet in sheets:
+            load(sheet)
     elif suffix == ".png":
         import matplotlib.image
 
