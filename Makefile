@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv test render bench validate clean
+.PHONY: venv test render bench validate figures clean
 
 venv: $(STAMP)
 
@@ -26,6 +26,12 @@ render: $(STAMP)
 
 validate: $(STAMP)
 	$(BIN)/marineopt validate --out validation-report --overwrite
+
+# The paper's figure set (colour plate, Fig. 3, 4, 6) as contact sheets, as the README shows them.
+FIGURES_DIR ?= docs/images/figures
+
+figures: $(STAMP)
+	$(BIN)/marineopt figures --out $(FIGURES_DIR) --overwrite
 
 # Mitsuba's LLVM variants need a libLLVM that Dr.Jit 1.5 can use (14 is refused, 15
 # aborts on llvm.minimum; checked with 19): installed once, only if missing and root.

@@ -94,4 +94,6 @@ def figures(out_dir, only, width, height, quality, overwrite, as_json, list_only
         echo_json({"out_dir": out_dir, "figures": [r.as_dict() for r in results]})
     else:
         for r in results:
-            click.echo(f"wrote {r.path} ({len(r.panels)} panels, {r.figure.title})", err=True)
+            n = len(r.panels)
+            click.echo(f"wrote {r.path} ({n} panel{'s' if n != 1 else ''}, {r.figure.title})",
+                       err=True)
