@@ -6,7 +6,8 @@ import sys
 
 import click
 
-from marineopt.cli._common import BadValue, echo_json, format_table, library_errors, progress_enabled
+from marineopt.cli._common import (BadValue, echo_json, format_table, library_errors,
+                                   progress_enabled)
 
 
 def _figure_names() -> dict[str, str]:
@@ -48,17 +49,16 @@ def figures(out_dir, only, width, height, quality, overwrite, as_json, list_only
     """
     names_all = _figure_names()
     if list_only:
-        from marineopt.figures.definitions import figure_definition
+        from marineopt.figures.definitions import load_figure
 
-        rows = []
-        for name, desc in names_all.items():
-            panels = [p.get("name", "") for p in figure_definition(name).get("panel", [])]
-            rows.append([name, len(panels), ", ".join(panels), desc])
+        listing = {name: [p.name for p in load_figure(name).panels] for name in names_all}
         if as_json:
-            echo_json({"figures": [{"name": r[0], "panels": r[2].split(", "),
-                                    "description": r[3]} for r in rows]})
+            echo_json({"figures": [{"name": n, "panels": panels, "description": names_all[n]}
+                                   for n, panels in listing.items()]})
         else:
-            click.echo(format_table(["figure", "panels", "names", "description"], rows))
+            click.echo(format_table(["figure", "panels", "names", "description"],
+                                    [[n, len(panels), ", ".join(panels), names_all[n]]
+                                     for n, panels in listing.items()]))
         return
     if out_dir is None:
         raise click.UsageError("Missing option '--out' (the directory for the sheets).")
