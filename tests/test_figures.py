@@ -214,3 +214,30 @@ def test_out_that_is_a_file_is_refused(tmp_path):
     r = _run(["--out", str(f), "--only", "fig6", *TINY, "--quiet"])
     assert r.exit_code == 2 and "is a file" in r.stderr and r.stderr.count("\n") == 1
     assert f.read_text() == "keep"
+
+
+def test_a_dumped_panel_scene_renders_as_the_panel(tmp_path):
+    """--dump-scene gives the panel's scene as a file `render` reads: same pixels."""
+    from marineopt.render.renderer import render_scene
+
+    r = _run(["--dump-scene", "fig4/storm", *TINY])
+    assert r.exit_code == 0, r.output
+    (tmp_path / "storm.toml").write_text(r.stdout)
+    out = tmp_path / "storm.npy"
+    r = CliRunner().invoke(main, ["render", str(tmp_path / "storm.toml"), "--out", str(out),
+                                  "--quiet"])
+    assert r.exit_code == 0, r.output
+    panel = {p.name: p for p in load_figure("fig4", width=16, height=9,
+                                            quality="draft").panels}["storm"]
+    np.testing.assert_array_equal(np.load(out), render_scene(panel.scene).xyz)
+    r = _run(["--dump-scene", "fig4/nope"])
+    assert r.exit_code == 2 and "fig4/storm" in r.stderr
+
+
+def test_progress_is_called_once_per_panel(tmp_path):
+    from marineopt.figures import write_figures
+
+    seen = []
+    (res,) = write_figures(tmp_path, only=["fig6"], width=16, height=9, quality="draft",
+                           progress=lambda p: seen.append(p.name))
+    assert seen == [p.name for p in res.figure.panels] == ["crater-lake"]

@@ -38,9 +38,12 @@ def _split_names(values) -> list[str]:
 @click.option("--json", "as_json", is_flag=True,
               help="One JSON document on stdout: each sheet's path and its panels' parameters.")
 @click.option("--list", "list_only", is_flag=True, help="List the figures and exit.")
+@click.option("--dump-scene", "dump_scene", metavar="FIGURE/PANEL",
+              help="Print one panel's full scene as TOML and exit (`marineopt render` reads it).")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 @library_errors
-def figures(out_dir, only, width, height, quality, overwrite, as_json, list_only, quiet):
+def figures(out_dir, only, width, height, quality, overwrite, as_json, list_only, dump_scene,
+            quiet):
     """Render the paper's figures (or --only some) to contact sheets in --out DIR.
 
     Each figure is a set of named scenes (a preset plus field overrides, in
@@ -59,6 +62,21 @@ def figures(out_dir, only, width, height, quality, overwrite, as_json, list_only
             click.echo(format_table(["figure", "panels", "names", "description"],
                                     [[n, len(panels), ", ".join(panels), names_all[n]]
                                      for n, panels in listing.items()]))
+        return
+    if dump_scene is not None:
+        from marineopt.figures.definitions import load_figure
+        from marineopt.render.scene import scene_to_toml
+
+        name, _, panel = dump_scene.partition("/")
+        if name not in names_all:
+            raise BadValue("--dump-scene", dump_scene, f"{name!r} is not a figure",
+                           "FIGURE/PANEL with FIGURE one of " + ", ".join(names_all))
+        fig = load_figure(name, width=width, height=height, quality=quality)
+        panels = {p.name: p for p in fig.panels}
+        if panel not in panels:
+            raise BadValue("--dump-scene", dump_scene, f"{panel!r} is not a panel of {name}",
+                           "one of " + ", ".join(f"{name}/{p}" for p in panels))
+        click.echo(scene_to_toml(panels[panel].scene), nl=False)
         return
     if out_dir is None:
         raise click.UsageError("Missing option '--out' (the directory for the sheets).")
