@@ -353,6 +353,7 @@ def plan_scene(scene, *, lighting=None) -> RenderPlan:
                                foam=cov > 0.0)
     _decide_foam(scene, plan, lighting, psurf, cov)
     cam = _decide_glint_and_bottom(scene, plan, lighting)
+    _decide_caustics(scene, plan, lighting, psurf)
     spp = _decide_sampling(scene, plan, cam, lighting, render_lighting, psurf, intersection)
     effects = {name: plan.effects[name] for name in EFFECTS}  # every effect, in EFFECTS order
     return RenderPlan(r.quality, intersection, int(wavelengths), int(spp), effects,
@@ -448,11 +449,74 @@ def _decide_glint_and_bottom(scene, plan: _Decisions, lighting):
     if not math.isfinite(lighting.depth_m):
         b_reason = "optically deep water (depth inf)"
     else:
-        b_reason = (f"bottom at {lighting.depth_m:g} m, albedo {lighting.bottom_albedo:g}: "
+        b_reason = (f"bottom at {lighting.depth_m:g} m, {_albedo_text(scene.water)}: "
                     f"largest relative change in view {c_bottom:.3g} "
                     f"({'>=' if c_bottom >= thr else '<'} {thr:g})")
     plan.decide("bottom", c_bottom >= thr, b_reason, c_bottom, "relative luminance")
     return cam
+
+
+def _albedo_text(water) -> str:
+    """The bottom's albedo for --explain: the uniform value, or the named type."""
+    if water.bottom_type == "uniform":
+        return f"albedo {water.bottom_albedo:g}"
+    cover = (f" ({water.bottom_cover:g} covered)" if water.bottom_type in ("seagrass", "coral")
+             else "")
+    return f"{water.bottom_type} bottom{cover}, measured albedo"
+
+
+def _decide_caustics(scene, plan: _Decisions, lighting, psurf) -> None:
+    r"""Caustics on the bottom: skipped when they cannot change any pixel by the threshold.
+
+    A caustic map C (mean 1) multiplies the direct sun's part of the bottom's irradiance, so
+    it changes a pixel's luminance Y by at most
+
+    .. math:: \frac{|\Delta Y|}{Y} \le \frac{Y_B}{Y}\,
+              \frac{Y(E_{d,sun}(0))}{Y(E_d(0))}\,\max|C - 1|
+
+    where :math:`Y_B` is the bottom term's luminance in the pixel. The first factor is
+    estimated on the mean-plane probe of glint and bottom, as the relative change from
+    the bottom at albedo 0 to the bottom as it is. The second is the sun's share of the
+    light entering the water, and the third comes from the frame's own caustic map
+    (:func:`marineopt.render.seabed.caustic_contrast`, which the render then reuses). The
+    bound falls with depth through the attenuation of the bottom term and through the blur
+    of the map by the sub-grid waves and the sun disk. Below
+    :data:`RELATIVE_LUMINANCE_THRESHOLD` the caustics are skipped, as the other effects
+    are. They need the bottom in view (the ``bottom`` effect), waves and the sun.
+    """
+    import dataclasses
+
+    from marineopt.render.seabed import caustic_contrast, sun_share_below_surface
+    from marineopt.render.shade import shade_sea
+
+    thr = RELATIVE_LUMINANCE_THRESHOLD
+    unit = "relative luminance"
+    if not plan.enabled("bottom"):
+        plan.decide("caustics", False, "", 0.0, unit, requires="bottom")
+        return
+    if not lighting.sun_up:
+        plan.decide("caustics", False, "no sun above the horizon: nothing to focus", 0.0, unit)
+        return
+    if psurf is None:
+        plan.decide("caustics", False, "no waves: a flat surface focuses nothing", 0.0, unit)
+        return
+    cam, d, hit, slopes, _ = _probe(scene, lighting)
+    dh = d[hit.hit]
+    base = dict(glint_on=False, foam_on=False, occlusion_on=False, bottom_on=True)
+    l_b = shade_sea(lighting, dh, slopes, **base)
+    dark = dataclasses.replace(lighting, bottom_albedo=0.0)
+    l_0 = shade_sea(dark, dh, slopes, **base)
+    share_b = _relative_change(lighting, l_b, l_0) if dh.shape[0] else 0.0
+    e_sun, _ = sun_share_below_surface(lighting)
+    share_sun = float(lighting.to_xyz.xyz(e_sun)[1] / max(lighting.to_xyz.xyz(lighting.ed0)[1],
+                                                            1e-300))
+    contrast = caustic_contrast(psurf, lighting, float(scene.water.depth_m))
+    c = share_b * share_sun * contrast
+    reason = (f"bottom term up to {share_b:.3g} of the luminance, sun {share_sun:.3g} of the "
+              f"light below the surface, caustic map max |C - 1| {contrast:.3g} at "
+              f"{scene.water.depth_m:g} m: largest relative change {c:.3g} "
+              f"({'>=' if c >= thr else '<'} {thr:g})")
+    plan.decide("caustics", c >= thr, reason, c, unit, requires="bottom")
 
 
 class _SppRequest(NamedTuple):

@@ -184,6 +184,7 @@ def render_scene(scene, *, plan: RenderPlan | None = None,
     lighting = build_lighting(scene, wl)
     psurf = traced_surface(scene, waves=plan.enabled("waves"), choppy=plan.enabled("choppy"),
                            foam=plan.enabled("foam"))
+    seabed = render_seabed(scene, plan, lighting, psurf)
     cam = camera_for_scene(scene)
     if cam.position[2] <= psurf.h_max:
         field = ("camera.height_m" if scene.camera.position_m is None
@@ -205,7 +206,8 @@ def render_scene(scene, *, plan: RenderPlan | None = None,
         d = tile_directions(cam, scene.surface.seed, spp, tile, r0, r1)
         tstats = trace_stats()
         tile_xyz = pixel_means(trace_rays(scene, plan, effects, lighting, psurf, cam.position,
-                                          d, pix, tstats, group=group, group_chord=chord), spp)
+                                          d, pix, tstats, group=group, group_chord=chord,
+                                          seabed=seabed), spp)
         return r0, r1, tile_xyz.reshape(r1 - r0, w, 3).astype(np.float32), tstats
 
     # Tiles run on the render workers (tile_pool); each tile returns its own rows
@@ -228,6 +230,17 @@ def render_scene(scene, *, plan: RenderPlan | None = None,
     stats["surface_max_slope"] = psurf.max_slope
     stats["surface_height_range_m"] = (psurf.h_min, psurf.h_max)
     return RenderResult(xyz, plan, stats)
+
+
+def render_seabed(scene, plan: RenderPlan, lighting, psurf):
+    """The frame's textured bottom (:func:`marineopt.render.seabed.build_seabed`), or None
+    when eq. (6)'s uniform bottom suffices (no bottom type, ripples or caustics in the plan)."""
+    from marineopt.render import seabed as sb
+
+    effects = {k: plan.enabled(k) for k in plan.effects}
+    if not sb.seabed_needed(scene, effects):
+        return None
+    return sb.build_seabed(scene, lighting, psurf, caustics=effects.get("caustics", False))
 
 
 def tile_rows(scene, plan: RenderPlan) -> list[tuple[int, int, int]]:

@@ -59,6 +59,7 @@ EFFECTS = (
     "foam",
     "glint",
     "bottom",
+    "caustics",
     "reflection_occlusion",
     "multisampling",
 )
@@ -232,6 +233,16 @@ class Water:
     550 nm), and scale pure water's scattering from sea water's to fresh water's
     (:func:`marineopt.water.iops.pure_water_scattering_morel1988`). The RTE table
     (``transport = "rte"``) was solved for n = 4/3 whatever the scene's n.
+
+    The bottom (:mod:`marineopt.render.seabed`): ``bottom_type`` is one of
+    :data:`marineopt.water.bottom.BOTTOM_TYPES`. ``"uniform"`` (the default) is a grey
+    Lambertian bottom of albedo ``bottom_albedo``. ``"sand"`` uses measured sand, and
+    ``"seagrass"`` and ``"coral"`` put patches of that measured cover on sand over the
+    fraction ``bottom_cover`` of the bottom (:func:`marineopt.water.bottom.bottom_albedo_spectrum`;
+    ``bottom_albedo`` must stay 0 for these). ``bottom_grain_size_mm`` > 0 ripples the sand
+    with equilibrium current ripples of that median grain size (Soulsby & Whitehouse 2005,
+    :func:`marineopt.water.bottom.ripple_dimensions_soulsby_whitehouse2005`; 0 is a flat
+    bottom). ``bottom_seed`` seeds the ripple and cover fields.
     """
 
     type: str | None = "IB"
@@ -242,6 +253,10 @@ class Water:
     transport: str = "paper"
     pure_water_scattering: bool = True
     salinity_psu: float = 35.0
+    bottom_type: str = "uniform"
+    bottom_cover: float = 0.5
+    bottom_grain_size_mm: float = 0.0
+    bottom_seed: int = 1
 
     def __post_init__(self) -> None:
         _choice("water.transport", self.transport, TRANSPORT_MODELS)
@@ -256,11 +271,29 @@ class Water:
                                                    lo_open=True, allow_inf=True))
         _number("water.bottom_albedo", self.bottom_albedo, 0.0, 1.0)
         _number("water.salinity_psu", self.salinity_psu, 0.0, 35.0)
+        self._check_bottom()
         if not isinstance(self.pure_water_scattering, bool):
             raise SceneError(f"water.pure_water_scattering = {self.pure_water_scattering!r} "
                              "is not true or false")
         if not isinstance(self.scattering, bool):
             raise SceneError(f"water.scattering = {self.scattering!r} is not true or false")
+
+    def _check_bottom(self) -> None:
+        from marineopt.water.bottom import BOTTOM_TYPES, GRAIN_SIZE_RANGE_MM
+
+        _choice("water.bottom_type", self.bottom_type, BOTTOM_TYPES)
+        _number("water.bottom_cover", self.bottom_cover, 0.0, 1.0)
+        lo, hi = GRAIN_SIZE_RANGE_MM
+        g = _number("water.bottom_grain_size_mm", self.bottom_grain_size_mm, 0.0, hi)
+        if 0.0 < g < lo:
+            raise SceneError(f"water.bottom_grain_size_mm = {_fmt(g)} is outside the allowed "
+                             f"range: 0 (a flat bottom) or [{_fmt(lo)}, {_fmt(hi)}] (the ripple "
+                             "predictor's range of grain sizes)")
+        _integer("water.bottom_seed", self.bottom_seed, 0, 2**32 - 1)
+        if self.bottom_type != "uniform" and self.bottom_albedo != 0.0:
+            raise SceneError(f"water.bottom_albedo = {_fmt(self.bottom_albedo)} applies only to "
+                             f"bottom_type = \"uniform\"; bottom_type = \"{self.bottom_type}\" "
+                             "takes its measured spectrum (leave bottom_albedo at 0)")
 
 
 @dataclass(frozen=True)

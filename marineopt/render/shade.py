@@ -132,7 +132,11 @@ class Lighting:
         Downwelling irradiance just below the surface, Ed(0). [W m^-2 nm^-1]
     a, b, bb, c, kd : (n_wl,) ndarray
         Water inherent optical properties and diffuse attenuation. [m^-1]
-    depth_m, bottom_albedo : float
+    depth_m : float
+    bottom_albedo : float or (n_wl,) ndarray
+        The bottom's (area-mean) albedo: ``water.bottom_albedo`` for a uniform bottom, the
+        measured spectra's mean for a named one
+        (:func:`marineopt.render.seabed.mean_bottom_albedo`). [unitless]
     foam_reflectance : float
     to_xyz : marineopt.spectral.SpectralToXYZ
     sky_table, sky_table_xyz : marineopt.sky.table.SkyTable or None
@@ -171,7 +175,7 @@ class Lighting:
     c: FloatArray
     kd: FloatArray
     depth_m: float
-    bottom_albedo: float
+    bottom_albedo: float | FloatArray
     foam_reflectance: float
     to_xyz: SpectralToXYZ
     sky_table: SkyTable | None
@@ -181,7 +185,7 @@ class Lighting:
     n_water: float
     has_sun: bool = True
     water_rte: RTEWater | None = None
-    water_xyz_tables: dict[bool, MuTable | MuPhiTable] = field(
+    water_xyz_tables: dict[object, MuTable | MuPhiTable] = field(
         default_factory=dict, init=False, repr=False, compare=False)
 
 
@@ -310,12 +314,17 @@ def _build_lighting(scene, wavelength_nm: FloatArray, *,
     e_sky_t = hemisphere_irradiance(
         sky, wl, **quad, angular_weight=lambda mu: fresnel_dielectric(mu, N_AIR, n_water).t)
     a, b, bb, c, kd = _water_iops(scene.water, wl)
+    from marineopt.render.seabed import mean_bottom_albedo
+
+    albedo = mean_bottom_albedo(scene.water, wl)
     to_xyz = SpectralToXYZ(wl)
     table = SkyTable(sky, wl) if sky_table else None
     arrays = {"wavelength_nm": wl, "sun_direction": sdir, "sun_radiance": l_sun,
               "ed_above": e_sun + e_sky, "ed0": e_sun * t_sun + e_sky_t,
               "a": a, "b": b, "bb": bb, "c": c, "kd": kd,
               "sun_xyz": to_xyz.xyz(l_sun), "foam_xyz": to_xyz.xyz(e_sun + e_sky)}
+    if not isinstance(albedo, float):
+        arrays["bottom_albedo"] = np.asarray(albedo, float)
     for v in arrays.values():
         v.flags.writeable = False
     water_rte = None
@@ -323,7 +332,8 @@ def _build_lighting(scene, wavelength_nm: FloatArray, *,
         water_rte = rte_water(zen if sun_up else None, e_sun * t_sun, e_sky_t, a, b, bb)
     return Lighting(
         sky=sky, sun_up=sun_up, sun_solid_angle_sr=float(SUN_SOLID_ANGLE_SR),
-        depth_m=float(scene.water.depth_m), bottom_albedo=float(scene.water.bottom_albedo),
+        depth_m=float(scene.water.depth_m),
+        **({} if "bottom_albedo" in arrays else {"bottom_albedo": float(albedo)}),
         foam_reflectance=float(WHITECAP_REFLECTANCE), to_xyz=to_xyz, sky_table=table,
         sky_table_xyz=table.to_xyz(to_xyz) if table is not None else None,
         has_sun=scene.sky.has_sun, water_rte=water_rte, n_water=n_water, **arrays)
@@ -537,14 +547,16 @@ def _rte_deep_radiance(w: RTEWater, mu: FloatArray, cos_phi: FloatArray | None) 
 
 
 def water_radiance(lighting: Lighting, mu: FloatArray, *, bottom: bool = True,
-                   cos_phi: FloatArray | None = None) -> FloatArray:
+                   cos_phi: FloatArray | None = None, path_only: bool = False) -> FloatArray:
     """Upwelling radiance just below the surface for refracted cosines ``mu``.
 
     The paper's eq. (6)-(7) (``water.transport = "paper"``), or eq. (6) with the RTE
     table's deep-water radiance in place of eq. (7)'s Ldf(0) (``"rte"``; then
     ``cos_phi``, the cosine of the relative azimuth of each ray (M,) in the table's
     convention, selects the azimuth, None the azimuthal mean). ``bottom=False`` treats the
-    water as optically deep (the bottom effect off).
+    water as optically deep (the bottom effect off). ``path_only=True`` keeps the bottom's
+    depth but gives it albedo 0: the water column's own term of eq. (6), onto which
+    :mod:`marineopt.render.seabed` adds a textured bottom.
     Returns (M, n_wl) [W m^-2 sr^-1 nm^-1].
     """
     from marineopt.water.transport import radiance_below_surface
@@ -554,7 +566,8 @@ def water_radiance(lighting: Lighting, mu: FloatArray, *, bottom: bool = True,
             else _rte_deep_radiance(lighting.water_rte, np.asarray(mu, float), cos_phi))
     return radiance_below_surface(mu[:, None], depth_m=depth, a=lighting.a, b=lighting.b,
                                   bb=lighting.bb, kd=lighting.kd,
-                                  ed0=lighting.ed0, bottom_albedo=lighting.bottom_albedo,
+                                  ed0=lighting.ed0,
+                                  bottom_albedo=0.0 if path_only else lighting.bottom_albedo,
                                   ldf0=ldf0)
 
 
@@ -611,7 +624,8 @@ class MuPhiTable:
                 + v[i, j + 1] * ((1 - w) * wa)[:, None] + v[i + 1, j + 1] * (w * wa)[:, None])
 
 
-def water_xyz_table(lighting: Lighting, *, bottom: bool = True) -> MuTable | MuPhiTable:
+def water_xyz_table(lighting: Lighting, *, bottom: bool = True,
+                    path_only: bool = False) -> MuTable | MuPhiTable:
     """XYZ [cd m^-2] of the in-water radiance L(0) as a function of the refracted mu.
 
     L(0) depends on a pixel only through mu (the depth, bottom albedo, IOPs and
@@ -622,22 +636,25 @@ def water_xyz_table(lighting: Lighting, *, bottom: bool = True) -> MuTable | MuP
     error. For ``transport = "rte"`` it is a (mu, azimuth) table
     (:data:`WATER_RTE_TABLE_NODES` mu x the RTE table's azimuth nodes), read bilinearly
     with the pixel's azimuth cosine. Built once per lighting and bottom setting, in
-    ``lighting.water_xyz_tables``.
+    ``lighting.water_xyz_tables`` (``path_only``: see :func:`water_radiance`).
     """
-    tab = lighting.water_xyz_tables.get(bottom)
+    key = "path" if path_only else bool(bottom)
+    tab = lighting.water_xyz_tables.get(key)
     if tab is None:
         if lighting.water_rte is None:
             mu = np.linspace(0.0, 1.0, WATER_TABLE_NODES)
             mu[0] = _COS_EPS  # the shader clips mu to [_COS_EPS, 1]
-            tab = MuTable(lighting.to_xyz.xyz(water_radiance(lighting, mu, bottom=bottom)))
+            tab = MuTable(lighting.to_xyz.xyz(water_radiance(lighting, mu, bottom=bottom,
+                                                             path_only=path_only)))
         else:
             mu = np.linspace(0.0, 1.0, WATER_RTE_TABLE_NODES)
             mu[0] = _COS_EPS
             phi = lighting.water_rte.relative_azimuth_deg
             mm, pp = np.meshgrid(mu, np.cos(np.radians(phi)), indexing="ij")
-            lw = water_radiance(lighting, mm.ravel(), bottom=bottom, cos_phi=pp.ravel())
+            lw = water_radiance(lighting, mm.ravel(), bottom=bottom, cos_phi=pp.ravel(),
+                                path_only=path_only)
             tab = MuPhiTable(lighting.to_xyz.xyz(lw).reshape(len(mu), len(phi), 3), phi)
-        lighting.water_xyz_tables[bool(bottom)] = tab
+        lighting.water_xyz_tables[key] = tab
     return tab
 
 
@@ -705,7 +722,9 @@ def _occluder_radiance(lighting: Lighting, r: FloatArray, s: FilteredSlopes, mas
 
 def shade_sea(lighting: Lighting, d: FloatArray, s: FilteredSlopes, *, glint_on: bool = True,
               bottom_on: bool = True, foam_on: bool = True, occlusion_on: bool = False,
-              occluded: np.ndarray | None = None, xyz: bool = False) -> FloatArray:
+              occluded: np.ndarray | None = None, xyz: bool = False, seabed=None,
+              position: FloatArray | None = None, footprint_m: FloatArray | None = None,
+              pixel_angle_rad: float = 0.0) -> FloatArray:
     """Radiance towards the camera of rays that meet the sea.
 
     Parameters
@@ -724,6 +743,11 @@ def shade_sea(lighting: Lighting, d: FloatArray, s: FilteredSlopes, *, glint_on:
         carried spectrally (its attenuation depends on wavelength); the sky, sun
         and foam terms are scaled by wavelength-independent factors (Fresnel with
         n = 4/3, the slope distribution), so their XYZ is looked up directly.
+    seabed : marineopt.render.seabed.Seabed, optional
+        A textured bottom (with ``bottom_on``): the water term is then eq. (6)'s water
+        column plus the bottom at the point each refracted ray reaches, which needs the
+        hit points ``position`` (M, 3) [m], the footprints ``footprint_m`` (M,) [m] and
+        the pixel angle [rad].
 
     Returns
     -------
@@ -737,7 +761,14 @@ def shade_sea(lighting: Lighting, d: FloatArray, s: FilteredSlopes, *, glint_on:
     mu = np.clip(-t_dir[:, 2], _COS_EPS, 1.0)
     cos_phi = _relative_azimuth_cosine(lighting, t_dir)
     cross = fr.t * radiance_crossing_factor(lighting.n_water, N_AIR)
-    if xyz:
+    if seabed is not None and bottom_on:
+        if xyz:
+            l_w = water_xyz_table(lighting, path_only=True)(mu, cos_phi)
+        else:
+            l_w = water_radiance(lighting, mu, cos_phi=cos_phi, path_only=True)
+        xb, yb, zb, fpb = seabed.bottom_points(position, t_dir, mu, footprint_m, pixel_angle_rad)
+        l_w += seabed.bottom_term(lighting, mu, xb, yb, zb, fpb, xyz=xyz)
+    elif xyz:
         # eq. (6)-(7) depend on the pixel only through mu (depth and IOPs are the
         # scene's), and T and the n^2 factor are wavelength-independent: read the
         # XYZ of L(0) from a table over mu (see water_xyz_table).

@@ -132,7 +132,7 @@ def pixel_means(xyz: FloatArray, spp: int) -> FloatArray:
 
 
 def trace_rays(scene, plan, effects, lighting, psurf, origin, d, pix, stats, *, group: int = 1,
-               group_chord: float = 0.0) -> FloatArray:
+               group_chord: float = 0.0, seabed=None) -> FloatArray:
     """Absolute XYZ [cd m^-2] seen along rays ``d`` (M, 3) from ``origin`` [m]: the
     renderer's whole per-ray pipeline, used by
     :func:`~marineopt.render.renderer.render_scene`'s tiles and by the planner's probe
@@ -145,7 +145,9 @@ def trace_rays(scene, plan, effects, lighting, psurf, origin, d, pix, stats, *, 
     the pixel angle [rad]. Counters and seconds are added to ``stats``
     (:func:`trace_stats`). ``group``, ``group_chord``: as for
     :func:`~marineopt.render.intersect.intersect_march` (see
-    :func:`~marineopt.render.renderer.primary_ray_groups`).
+    :func:`~marineopt.render.renderer.primary_ray_groups`). ``seabed``: the frame's
+    textured bottom (:func:`marineopt.render.seabed.build_seabed`), None for eq. (6)'s
+    uniform one.
     """
     rad = np.empty((d.shape[0], 3))
     t_a = time.perf_counter()
@@ -159,14 +161,15 @@ def trace_rays(scene, plan, effects, lighting, psurf, origin, d, pix, stats, *, 
     for c0 in range(0, d.shape[0], SHADE_RAYS):
         c1 = min(d.shape[0], c0 + SHADE_RAYS)
         rad[c0:c1] = _shade_hits(plan, effects, lighting, psurf, d[c0:c1], hit.hit[c0:c1],
-                            hit.position[c0:c1], hit.t[c0:c1], pix, stats)
+                            hit.position[c0:c1], hit.t[c0:c1], pix, stats, seabed)
     t_c = time.perf_counter()
     stats["seconds_intersect"] += t_b - t_a
     stats["seconds_shade"] += t_c - t_b
     return rad
 
 
-def _shade_hits(plan, effects, lighting, psurf, d, hit, position, t_hit, pix, stats) -> FloatArray:
+def _shade_hits(plan, effects, lighting, psurf, d, hit, position, t_hit, pix, stats,
+                seabed=None) -> FloatArray:
     """XYZ radiance of rays ``d`` with known surface hits (``hit``, ``position``, ``t_hit``)."""
     rad = np.empty((d.shape[0], 3))
     sky = ~hit
@@ -199,5 +202,6 @@ def _shade_hits(plan, effects, lighting, psurf, d, hit, position, t_hit, pix, st
                              bottom_on=effects.get("bottom", True),
                              foam_on=effects.get("foam", True),
                              occlusion_on=effects.get("reflection_occlusion", False),
-                             occluded=occluded, xyz=True)
+                             occluded=occluded, xyz=True, seabed=seabed, position=p,
+                             footprint_m=footprint, pixel_angle_rad=pix)
     return rad
