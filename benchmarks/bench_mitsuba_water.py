@@ -95,12 +95,20 @@ def comparison_scene(name: str, width: int, height: int, transport: str | None =
     """The preset ``name`` at ``width`` x ``height`` under the constant sky (no sun).
 
     ``transport`` sets ``[water] transport``; raises the scene's error (or
-    TypeError) when the scene has no such field or value.
+    TypeError) when the scene has no such field or value. A named, rippled bottom
+    (``water.bottom_type``, tropical) becomes a flat uniform one of its measured mean
+    albedo at 550 nm: Mitsuba's diffuse bottom takes one reflectance.
     """
     from marineopt.render.scene import preset
 
     s = preset(name)
     water = {} if transport is None else {"transport": transport}
+    if getattr(s.water, "bottom_type", "uniform") != "uniform":
+        from marineopt.render.seabed import mean_bottom_albedo
+
+        rho = float(np.asarray(mean_bottom_albedo(s.water, np.array([550.0])))[0])
+        water.update(bottom_type="uniform", bottom_albedo=round(rho, 4),
+                     bottom_grain_size_mm=0.0)
     s = s.replace(sky={"model": "constant", "luminance_cd_m2": SKY_LUMINANCE_CD_M2,
                        "sun_elevation_deg": None, "sun_azimuth_deg": None},
                   render={"width": width, "height": height, "effects": dict(EFFECTS)},

@@ -28,7 +28,7 @@ def test_default_preset_is_ocean_deep_water():
 def test_presets_differ_as_described():
     # the paper's figures: clear shallow tropical water over sand, turbid coastal water,
     # a stormy sea with foam-level wind, a deep fresh lake
-    assert preset("tropical").water.depth_m < 10 and preset("tropical").water.bottom_albedo > 0
+    assert preset("tropical").water.depth_m < 10 and preset("tropical").water.bottom_type == "sand"
     assert preset("coastal").water.type.endswith("C")
     assert preset("storm").wind.speed_m_s > preset("ocean").wind.speed_m_s
     assert preset("crater-lake").sky.time is not None

@@ -472,9 +472,11 @@ def _decide_caustics(scene, plan: _Decisions, lighting, psurf) -> None:
     it changes a pixel's luminance Y by at most
 
     .. math:: \frac{|\Delta Y|}{Y} \le \frac{Y_B}{Y}\,
-              \frac{Y(E_{d,sun}(0))}{Y(E_d(0))}\,\max|C - 1|
+              \frac{Y(E_{d,sun}(0))}{Y(E_d(0))}\,|C - 1|
 
-    where :math:`Y_B` is the bottom term's luminance in the pixel. The first factor is
+    at the bottom point it sees. Taking :math:`|C - 1|` at its 99th percentile over the
+    map, the bound is exceeded on about 1 % of the bottom: the 99th-percentile criterion
+    of the honesty test. :math:`Y_B` is the bottom term's luminance in the pixel. The first factor is
     estimated on the mean-plane probe of glint and bottom, as the relative change from
     the bottom at albedo 0 to the bottom as it is. The second is the sun's share of the
     light entering the water, and the third comes from the frame's own caustic map
@@ -513,7 +515,7 @@ def _decide_caustics(scene, plan: _Decisions, lighting, psurf) -> None:
     contrast = caustic_contrast(psurf, lighting, float(scene.water.depth_m))
     c = share_b * share_sun * contrast
     reason = (f"bottom term up to {share_b:.3g} of the luminance, sun {share_sun:.3g} of the "
-              f"light below the surface, caustic map max |C - 1| {contrast:.3g} at "
+              f"light below the surface, caustic map p99 |C - 1| {contrast:.3g} at "
               f"{scene.water.depth_m:g} m: largest relative change {c:.3g} "
               f"({'>=' if c >= thr else '<'} {thr:g})")
     plan.decide("caustics", c >= thr, reason, c, unit, requires="bottom")

@@ -499,13 +499,16 @@ def _caustic_mip(surface, sun, n_water: float, depth_m: float, resolution: int) 
     return mip
 
 
-def caustic_contrast(surface, lighting, depth_m: float, resolution: int | None = None) -> float:
-    """Largest |C - 1| of the scene's caustic map (0 without sun). [unitless]"""
+def caustic_contrast(surface, lighting, depth_m: float, resolution: int | None = None, *,
+                     percentile: float = 99.0) -> float:
+    """The ``percentile`` of |C - 1| over the scene's caustic map (0 without sun): the change
+    that caustics make to the bottom's direct light, exceeded on 1 % of the bottom at the
+    default. [unitless]"""
     if not lighting.sun_up:
         return 0.0
     res = CAUSTIC_MAP_RESOLUTION if resolution is None else int(resolution)
     mip = _caustic_mip(surface, lighting.sun_direction, lighting.n_water, depth_m, res)
-    return float(np.max(np.abs(mip.levels[0] - 1.0)))
+    return float(np.percentile(np.abs(mip.levels[0] - 1.0), percentile))
 
 
 # ----------------------------------------------------------------------------- the bottom
