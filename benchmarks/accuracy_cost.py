@@ -629,6 +629,46 @@ def knob_in_water_model() -> list[Row]:
     return rows
 
 
+#: Caustic map resolutions measured (bins per side of the surface patch) and the reference.
+CAUSTIC_RESOLUTIONS = (64, 128, 256, 512)
+CAUSTIC_REFERENCE = 1024
+
+
+@contextlib.contextmanager
+def _caustic_resolution(n: int):
+    """The renderer's caustic map resolution temporarily ``n``, its map cache emptied first
+    so that each timed frame computes its map (as a new frame of a sequence does)."""
+    from marineopt.render import seabed
+
+    keep = seabed.CAUSTIC_MAP_RESOLUTION
+    seabed.CAUSTIC_MAP_RESOLUTION = n
+    seabed._CAUSTIC_CACHE.clear()
+    try:
+        yield
+    finally:
+        seabed.CAUSTIC_MAP_RESOLUTION = keep
+
+
+def knob_caustic_map() -> list[Row]:
+    """Caustic map resolution (bins per side of the surface patch) on the tropical preset.
+
+    Error: p99 CIEDE2000 against the render at :data:`CAUSTIC_REFERENCE` bins; seconds: CPU
+    per whole frame, the map recomputed in each (its cache cleared), as a sequence's frame
+    would.
+    """
+    base = _scene("tropical", spp=1)
+    labels = {f"{n} bins": n for n in CAUSTIC_RESOLUTIONS}
+    with _caustic_resolution(CAUSTIC_REFERENCE):
+        t_ref, ref = timed(lambda: _render_once(base), 1)
+    res = _render_timed({k: base for k in labels}, REPEATS,
+                        around=lambda k: _caustic_resolution(labels[k]))
+    rows = [Row("caustic map", f"{CAUSTIC_REFERENCE} bins", 0.0, t_ref, "reference (1 run)")]
+    for label, (t, r) in res.items():
+        p99, med = delta_e_p99(r.xyz, ref.xyz)
+        rows.append(Row("caustic map", label, p99, t, f"median dE {med:.2f}"))
+    return rows
+
+
 KNOBS: dict[str, tuple[Callable[[], list[Row]], str]] = {
     "grid": (knob_grid, "FFT grid size N and patch size L (one frame: height, slopes, "
                         "choppy displacement)"),
@@ -645,6 +685,8 @@ KNOBS: dict[str, tuple[Callable[[], list[Row]], str]] = {
     "quality": (knob_quality, "whole frames: candidate settings and the quality presets ("
                 + ", ".join(f"{p} {w}x{h}" for p, (w, h) in FRAME_SIZES.items()) + ")"),
     "in_water_model": (knob_in_water_model, f"in-water model paper vs rte ({IMAGE_W}x{IMAGE_H})"),
+    "caustic_map": (knob_caustic_map, f"caustic map resolution (tropical, {IMAGE_W}x{IMAGE_H}, "
+                                      "1 spp)"),
 }
 
 UNITS = {
@@ -661,6 +703,7 @@ UNITS = {
     "samples per pixel": "p99 CIEDE2000 vs 64 spp",
     "turbidity method": "max CIEDE2000 of exp(-Kd) vs interpolation",
     "in-water model": "p99 CIEDE2000 vs the rte (RTE table) render",
+    "caustic map": "p99 CIEDE2000 vs 1024 bins",
 }
 
 
