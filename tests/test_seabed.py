@@ -179,11 +179,13 @@ def test_caustic_blur_grows_with_depth_and_subgrid_slopes():
 
 
 # ----------------------------------------------------------------------------- shading
-def test_textured_path_reproduces_the_uniform_bottom():
+@pytest.mark.parametrize("transport", ["paper", "rte"])
+def test_textured_path_reproduces_the_uniform_bottom(transport):
     # A uniform bottom with no ripples and no caustics (F = 1) shaded through the seabed's
     # decomposition (water column + bottom point) equals eq. (6)'s uniform bottom.
     scene = preset("tropical").replace(water={"bottom_type": "uniform", "bottom_albedo": 0.4,
-                                              "bottom_grain_size_mm": 0.0})
+                                              "bottom_grain_size_mm": 0.0,
+                                              "transport": transport})
     light = _lighting(scene)
     ps = traced_surface(scene, waves=True, choppy=False, foam=False)
     bed = sb.build_seabed(scene, light, ps, caustics=False)

@@ -633,7 +633,8 @@ def build_seabed(scene, lighting, surface, *, caustics: bool,
     if caustics and lighting.sun_up:
         res = CAUSTIC_MAP_RESOLUTION if resolution is None else int(resolution)
         cm = _caustic_mip(surface, lighting.sun_direction, lighting.n_water, depth, res)
-    relief_h = tex.ripple_height_m
+    relief_h = (float(np.abs(tex.relief.levels[0][..., 0]).max()) if tex.relief is not None
+                else 0.0)
     z0 = max(depth + float(surface.h_min) - relief_h, 0.0)
     z1 = depth + float(surface.h_max) + relief_h
     if z1 <= z0:
