@@ -496,6 +496,10 @@ def _decide_caustics(scene, plan: _Decisions, lighting, psurf) -> None:
     if not plan.enabled("bottom"):
         plan.decide("caustics", False, "", 0.0, unit, requires="bottom")
         return
+    if not math.isfinite(scene.water.depth_m):
+        plan.decide("caustics", False, "optically deep water (depth inf): no bottom to light",
+                    0.0, unit)
+        return
     if not lighting.sun_up:
         plan.decide("caustics", False, "no sun above the horizon: nothing to focus", 0.0, unit)
         return
