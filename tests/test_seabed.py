@@ -42,7 +42,8 @@ def test_albedo_is_the_measured_table_at_its_nodes(substrate):
 
 def test_sand_is_brighter_than_seagrass_and_coral_in_the_visible():
     wl = np.arange(400.0, 701.0, 5.0)
-    sand, coral, grass = (bottom_albedo_spectrum(wl, s).mean() for s in ("sand", "coral", "seagrass"))
+    sand, coral, grass = (bottom_albedo_spectrum(wl, s).mean()
+                          for s in ("sand", "coral", "seagrass"))
     assert sand > 2 * coral and sand > 5 * grass
 
 

@@ -476,9 +476,9 @@ def _decide_caustics(scene, plan: _Decisions, lighting, psurf) -> None:
 
     at the bottom point it sees. Taking :math:`|C - 1|` at its 99th percentile over the
     map, the bound is exceeded on about 1 % of the bottom: the 99th-percentile criterion
-    of the honesty test. :math:`Y_B` is the bottom term's luminance in the pixel. The first factor is
-    estimated on the mean-plane probe of glint and bottom, as the relative change from
-    the bottom at albedo 0 to the bottom as it is. The second is the sun's share of the
+    of the honesty test. :math:`Y_B` is the bottom term's luminance in the pixel. The
+    first factor is estimated on the mean-plane probe of glint and bottom, as the relative
+    change from the bottom at albedo 0 to the bottom as it is. The second is the sun's share of the
     light entering the water, and the third comes from the frame's own caustic map
     (:func:`marineopt.render.seabed.caustic_contrast`, which the render then reuses). The
     bound falls with depth through the attenuation of the bottom term and through the blur

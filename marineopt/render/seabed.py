@@ -118,7 +118,8 @@ class MipGrid:
         return self.levels[-1][0, 0]
 
     def sample(self, x: FloatArray, y: FloatArray, footprint_m: FloatArray) -> FloatArray:
-        """Values at world positions (x, y) [m] averaged over a footprint of side ``footprint_m``."""
+        """Values at world positions (x, y) [m], averaged over a footprint of side
+        ``footprint_m`` [m]."""
         x = np.asarray(x, dtype=float)
         y = np.asarray(y, dtype=float)
         n = self.levels[0].shape[0]
@@ -180,7 +181,8 @@ def _wavenumbers(n: int, period_m: float) -> tuple[FloatArray, FloatArray]:
 
 
 def ripple_relief(wavelength_m: float, height_m: float, towards_deg: float, seed: int, *,
-                  n: int = RIPPLE_GRID, tiles: int = RIPPLE_TILE_WAVELENGTHS) -> tuple[FloatArray, ...]:
+                  n: int = RIPPLE_GRID, tiles: int = RIPPLE_TILE_WAVELENGTHS
+                  ) -> tuple[FloatArray, ...]:
     """Seeded ripple heights and slopes on an n x n periodic tile of ``tiles`` wavelengths.
 
     A narrow-band Gaussian random field: the wavenumber 2 pi / ``wavelength_m`` (an exact
@@ -201,7 +203,8 @@ def ripple_relief(wavelength_m: float, height_m: float, towards_deg: float, seed
     az = math.radians(towards_deg)
     ux, uy = math.sin(az), math.cos(az)
     cos_dir = np.where(kk > 0, (kx * ux + ky * uy) / np.where(kk > 0, kk, 1.0), 0.0)
-    power = np.exp(-0.5 * ((kk - kr) / (RIPPLE_BANDWIDTH * kr)) ** 2) * cos_dir ** (2 * RIPPLE_SPREAD)
+    power = (np.exp(-0.5 * ((kk - kr) / (RIPPLE_BANDWIDTH * kr)) ** 2)
+             * cos_dir ** (2 * RIPPLE_SPREAD))
     rng = np.random.default_rng([int(seed), 16])
     noise = rng.standard_normal((n, n)) + 1j * rng.standard_normal((n, n))
     spec = noise * np.sqrt(power)

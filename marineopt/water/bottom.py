@@ -163,7 +163,8 @@ def ripple_dimensions_soulsby_whitehouse2005(d50_m: float, *, relative_density: 
     (0.155, 0.0182)
     """
     d = float(d50_m)
-    d_star = d * (gravity_m_s2 * (relative_density - 1.0) / kinematic_viscosity_m2_s ** 2) ** (1 / 3)
+    scale = gravity_m_s2 * (relative_density - 1.0) / kinematic_viscosity_m2_s ** 2
+    d_star = d * scale ** (1 / 3)
     if not 1.2 <= d_star <= 16.0:
         raise ValueError(f"d50 = {d * 1e3:g} mm gives D* = {d_star:.3g}, outside the ripple "
                          "predictor's range [1.2, 16]")
