@@ -816,6 +816,11 @@ def _traced_probe(scene, lighting, psurf, cam, intersection: str, occlusion_rays
     # the exact mesh intersection is the reference for the marcher: the probe marches
     plan = SimpleNamespace(intersection="march" if intersection == "mesh" else intersection,
                            occlusion_rays=occlusion_rays)
+    # the textured bottom as the render will shade it (ripples are sub-pixel detail too)
+    from marineopt.render.seabed import build_seabed, seabed_needed
+
+    seabed = (build_seabed(scene, lighting, psurf, caustics=effects.get("caustics", False))
+              if seabed_needed(scene, effects) else None)
     stats = trace_stats()
     images: dict[int, dict[bool, np.ndarray]] = {}
     for spp, occ_states in states.items():
@@ -825,7 +830,8 @@ def _traced_probe(scene, lighting, psurf, cam, intersection: str, occlusion_rays
             occ: pixel_means(trace_rays(scene, plan, {**effects, "reflection_occlusion": occ},
                                         lighting, psurf, cam.position, d, cam.pixel_angle_rad,
                                         stats, group=spp,
-                                        group_chord=pixel_chord_bound(cam.pixel_angle_rad)), spp)
+                                        group_chord=pixel_chord_bound(cam.pixel_angle_rad),
+                                        seabed=seabed), spp)
             for occ in occ_states}
     return _TracedProbe(int(n), images)
 
