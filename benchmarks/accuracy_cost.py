@@ -112,6 +112,9 @@ class Row(NamedTuple):
     error: float
     time: Timing
     note: str = ""
+    #: The scene (preset) a row measures, for knobs measured on several scenes in one table:
+    #: the front is taken within each scene (rows of different scenes do not compete).
+    scene: str = ""
 
     @property
     def seconds(self) -> float:
@@ -155,7 +158,16 @@ FRONT, TIED, DOMINATED = "yes", "tied", "dominated"
 def front_status(rows: list[Row]) -> list[tuple[str, Row | None]]:
     """Each row's place with the timing spread: (FRONT | TIED | DOMINATED, the row that
     ties or dominates it). The rule (module docstring): B is on the front only when it is
-    faster than every row at least as accurate by more than their combined IQR."""
+    faster than every row *of the same scene* (:attr:`Row.scene`) at least as accurate by
+    more than their combined IQR."""
+    status = {}
+    for scene in dict.fromkeys(r.scene for r in rows):
+        sub = [r for r in rows if r.scene == scene]
+        status.update(zip(map(id, sub), _front_status_one_scene(sub)))
+    return [status[id(r)] for r in rows]
+
+
+def _front_status_one_scene(rows: list[Row]) -> list[tuple[str, Row | None]]:
     out = []
     for b in rows:
         better = [a for a in rows if a is not b and (a.error < b.error or (
@@ -174,7 +186,7 @@ def front_status(rows: list[Row]) -> list[tuple[str, Row | None]]:
 
 
 def pareto(rows: list[Row]) -> list[Row]:
-    """The rows on the front (:func:`front_status`), fastest first."""
+    """The rows on the front (:func:`front_status`), fastest first (rows of one scene)."""
     front = [r for r, (st, _) in zip(rows, front_status(rows)) if st == FRONT]
     return sorted(front, key=lambda r: (r.seconds, r.error))
 
@@ -376,8 +388,10 @@ def knob_fresnel_render() -> list[Row]:
         (t_full, ref), (t_s, sch) = res["full"], res["Schlick"]
         p99, med = delta_e_p99(sch.xyz, ref.xyz)
         rows.append(Row("Fresnel in the render", f"Schlick, {p}", p99, t_s,
-                        f"median dE {med:.2f}; time not meaningful (wrapper computes both)"))
-        rows.append(Row("Fresnel in the render", f"full, {p}", 0.0, t_full, "reference"))
+                        f"median dE {med:.2f}; time not meaningful (wrapper computes both)",
+                        scene=p))
+        rows.append(Row("Fresnel in the render", f"full, {p}", 0.0, t_full, "reference",
+                        scene=p))
     return rows
 
 
@@ -623,9 +637,10 @@ def knob_in_water_model() -> list[Row]:
         res = _render_timed(scenes, REPEATS)
         (t_rte, ref), (t_pap, got) = res["rte"], res["paper"]
         p99, med = delta_e_p99(got.xyz, ref.xyz)
-        rows.append(Row("in-water model", f"rte ({p})", 0.0, t_rte, "reference: the RTE table"))
+        rows.append(Row("in-water model", f"rte ({p})", 0.0, t_rte, "reference: the RTE table",
+                        scene=p))
         rows.append(Row("in-water model", f"paper ({p})", p99, t_pap,
-                        f"median dE {med:.2f} vs the rte render"))
+                        f"median dE {med:.2f} vs the rte render", scene=p))
     return rows
 
 
@@ -855,9 +870,10 @@ def plot(rows: list[Row], path: Path) -> None:
                 ax.xaxis.set_minor_formatter(NullFormatter())
         else:  # a narrow range of times reads better on a linear axis
             ax.ticklabel_format(axis="x", style="plain", useOffset=False)
-        front = pareto(sub)
-        ax.step([r.seconds for r in front], [max(r.error, floor) for r in front], where="post",
-                color="C3", lw=1.0, ls="--")
+        for scene in dict.fromkeys(r.scene for r in sub):  # one front per scene
+            front = pareto([r for r in sub if r.scene == scene])
+            ax.step([r.seconds for r in front], [max(r.error, floor) for r in front],
+                    where="post", color="C3", lw=1.0, ls="--")
         labels = []
         for r, e, s in zip(sub, err, sec):
             q = _mark(marks, r)

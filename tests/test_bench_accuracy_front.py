@@ -72,3 +72,21 @@ def test_readme_section_must_exist_when_not_appending(tmp_path):
     path.write_text(f"# x\n\n{begin}\nold\n{end}\n\ntext\n", encoding="utf-8")
     _results.record_section("s", f"{begin}\nnew\n{end}", path, append=False)
     assert path.read_text(encoding="utf-8") == f"# x\n\n{begin}\nnew\n{end}\n\ntext\n"
+
+
+def test_rows_of_different_scenes_do_not_compete():
+    # The in-water model table holds every preset: a paper row of one preset must not be
+    # tied with or dominated by the rte row of another (each scene has its own front).
+    t = lambda m: ac.Timing(m, m - 0.002, m - 0.001, m + 0.001, m + 0.002, 5)  # noqa: E731
+    rows = [ac.Row("in-water model", "rte (ocean)", 0.0, t(0.25), scene="ocean"),
+            ac.Row("in-water model", "paper (ocean)", 0.13, t(0.22), scene="ocean"),
+            ac.Row("in-water model", "rte (coastal)", 0.0, t(0.10), scene="coastal"),
+            ac.Row("in-water model", "paper (coastal)", 0.9, t(0.30), scene="coastal")]
+    st = ac.front_status(rows)
+    # ocean: paper is 0.03 s faster than rte (> 0.004 s combined IQR): both on its front
+    assert st[0] == (ac.FRONT, None) and st[1] == (ac.FRONT, None)
+    # coastal: paper is slower and less accurate than coastal's rte, dominated by it alone
+    assert st[2] == (ac.FRONT, None) and st[3] == (ac.DOMINATED, rows[2])
+    # without the scene, the ocean rows would compete with coastal's faster exact rte row
+    flat = ac.front_status([r._replace(scene="") for r in rows])
+    assert flat[0][0] == ac.DOMINATED

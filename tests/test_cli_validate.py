@@ -68,7 +68,7 @@ def test_only_runs_a_subset_and_unknown_names_exit_2(runner, tmp_path, failing):
     res = runner.invoke(main, ["validate", "--out", str(tmp_path / "a"), "--only", "one_is_one"])
     assert res.exit_code == 0, res.output
     summary = json.loads((tmp_path / "a" / "summary.json").read_text())
-    assert [r["name"] for r in summary] == ["one_is_one"]
+    assert [r["name"] for r in summary["checks"]] == ["one_is_one"]
     res = runner.invoke(main, ["validate", "--out", str(tmp_path / "b"), "--only", "bogus"])
     assert res.exit_code == 2
     assert res.output.splitlines()[0].startswith("Error: --only bogus: not a check, allowed one of")
@@ -97,6 +97,13 @@ def test_json_prints_one_document(runner, tmp_path, passing):
     assert doc["report"].endswith("report.html")
     assert [r["name"] for r in doc["checks"]] == ["one_is_one", "two_is_one"]
     assert {"name", "reference", "metric", "value", "tolerance", "passed"} <= set(doc["checks"][0])
+    # the counts per kind, as in summary.json; only kind "validation" counts as validations
+    summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert doc["counts_by_kind"] == summary["counts_by_kind"]
+    kinds = [r["kind"] for r in doc["checks"]]
+    assert doc["validations"] == kinds.count("validation")
+    for kind in ("validation", "identity", "regression"):
+        assert doc["counts_by_kind"][kind]["total"] == kinds.count(kind)
 
 
 def test_quiet_and_list(runner, tmp_path, passing):

@@ -78,10 +78,20 @@ def test_kind_counts_and_the_report_table(tmp_path):
     counts = kind_counts(rep.results)
     assert counts["validation"] == {"total": 1, "pass": 1}
     assert counts["identity"]["total"] == 1 and counts["regression"]["total"] == 1
-    assert [r["kind"] for r in json.loads((tmp_path / "r" / "summary.json").read_text())] == [
-        "validation", "identity", "regression"]
+    doc = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert [r["kind"] for r in doc["checks"]] == ["validation", "identity", "regression"]
+    # counts per kind in summary.json; only the validation counts as a validation
+    assert doc["counts_by_kind"] == {"validation": {"total": 1, "pass": 1},
+                                     "identity": {"total": 1, "pass": 1},
+                                     "regression": {"total": 1, "pass": 1}}
+    assert doc["validations"] == 1
     page = (tmp_path / "r" / "report.html").read_text()
     assert "1 validations (1 pass); 1 identities (1 pass); 1 regressions (1 pass)" in page
+    # the per-kind table of the page and of report.md
+    assert "<h2>Checks by kind</h2>" in page
+    assert re.search(r"<tr><td>identity</td><td class=\"num\">1</td>", page)
+    md = (tmp_path / "r" / "report.md").read_text()
+    assert "| validation | 1 | 1 | 0 | 0 | 0 | 0 | 0 |" in md
 
 
 def _check_problems(report) -> list[str]:
@@ -145,7 +155,7 @@ def test_every_check_and_the_report(tmp_path):
     # 3. summary.json lists every check, never NaN; report.md has every section
     text = (out / "summary.json").read_text()
     assert "NaN" not in text and "Infinity" not in text
-    records = json.loads(text)
+    records = json.loads(text)["checks"]
     assert [r["name"] for r in records] == ALL_CHECKS
     for r in records:
         assert {"name", "reference", "metric", "value", "tolerance", "passed", "kind"} <= set(r)
@@ -218,7 +228,7 @@ def test_outcomes_of_trivial_checks(tmp_path):
          "summary.json"])
     text = (tmp_path / "r" / "summary.json").read_text()
     assert "NaN" not in text
-    rec = {r["name"]: r for r in json.loads(text)}
+    rec = {r["name"]: r for r in json.loads(text)["checks"]}
     assert rec["not_a_number"]["value"] is None and rec["not_a_number"]["passed"] is False
     assert rec["needs_missing_module"]["passed"] is None
     page = (tmp_path / "r" / "report.html").read_text()

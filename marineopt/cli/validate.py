@@ -25,8 +25,8 @@ def _split_names(values) -> list[str]:
 @click.option("--overwrite", is_flag=True, help="Replace an existing report's files.")
 @click.option("--quiet", is_flag=True, help="No progress bar, table or path: nothing but errors.")
 @click.option("--json", "as_json", is_flag=True,
-              help="Print one JSON object: report (path), ok, and checks (the summary.json "
-                   "rows).")
+              help="Print one JSON object: report (path), ok, counts_by_kind, validations "
+                   "and checks (as in summary.json).")
 @click.option("--list", "list_only", is_flag=True, help="List the checks and exit.")
 @library_errors
 def validate(out_dir, only, overwrite, quiet, as_json, list_only):
@@ -37,8 +37,8 @@ def validate(out_dir, only, overwrite, quiet, as_json, list_only):
     bad usage. Existing report files are never replaced without --overwrite.
     """
     from marineopt.validation import _registry
-    from marineopt.validation.report import (format_value, kinds_sentence, run_validation,
-                                             summary_records)
+    from marineopt.validation.report import (format_value, kind_counts, kinds_sentence,
+                                             run_validation, summary_records)
 
     registry = _registry.load_checks()
     if list_only:
@@ -73,7 +73,9 @@ def validate(out_dir, only, overwrite, quiet, as_json, list_only):
     report = run_validation(out_dir, only=names or None, overwrite=overwrite,
                             registry=registry, progress=progress)
     if as_json:
+        counts = kind_counts(report.results)
         echo_json({"report": str(report.out_dir / "report.html"), "ok": report.ok,
+                   "counts_by_kind": counts, "validations": counts["validation"]["total"],
                    "checks": summary_records(report.results)})
     elif not quiet:
         rows = [[r.name, r.kind, r.status, r.metric, format_value(r.value),

@@ -5,7 +5,8 @@ Layout of a report directory ``DIR``::
     DIR/report.html    one self-contained page: inline CSS, figures embedded as data: URIs
                        (the page can be mailed alone)
     DIR/report.md      the same content in Markdown
-    DIR/summary.json   a list of {name, kind, reference, metric, value, tolerance, passed, ...}
+    DIR/summary.json   {counts_by_kind: {kind: {total, <outcome>: n}}, validations: n,
+                       checks: [{name, kind, reference, metric, value, tolerance, ...}]}
     DIR/<check>.png    one figure per check
 
 Writing is atomic: everything is produced in a staging directory beside ``DIR``
@@ -226,6 +227,26 @@ def summary_records(results: Sequence[CheckResult]) -> list[dict]:
     return out
 
 
+def summary_document(results: Sequence[CheckResult]) -> dict:
+    """``summary.json``: the counts per kind (:func:`kind_counts`), the number of
+    validations (only checks of kind ``"validation"``) and the records
+    (:func:`summary_records`)."""
+    counts = kind_counts(results)
+    return {"counts_by_kind": counts, "validations": counts["validation"]["total"],
+            "checks": summary_records(results)}
+
+
+#: Outcome columns of the per-kind table, in order.
+_KIND_TABLE_OUTCOMES = ("pass", "known deviation", "fail", "error", "unexpected pass", "skipped")
+
+
+def kind_table_rows(results: Sequence[CheckResult]) -> list[list[str]]:
+    """Rows ``[kind, total, pass, known deviation, fail, error, unexpected pass, skipped]`` of
+    the reports' per-kind table (counts as text)."""
+    return [[kind, str(per["total"])] + [str(per.get(o, 0)) for o in _KIND_TABLE_OUTCOMES]
+            for kind, per in kind_counts(results).items()]
+
+
 def _header_facts(results: Sequence[CheckResult]) -> list[tuple[str, str]]:
     n = len(results)
     counts = {}
@@ -288,6 +309,13 @@ def render_html(results: Sequence[CheckResult],
         "a normalisation); a <b>regression</b> compares the library with a second copy of its "
         "own formula or with numbers derived from the same source, so it catches slips but can "
         "never show that the model is right. Only validations count as validations.</p>")
+    out.append("<h2>Checks by kind</h2><table><thead><tr><th>kind</th><th>checks</th>"
+               + "".join(f"<th>{e(o)}</th>" for o in _KIND_TABLE_OUTCOMES)
+               + "</tr></thead><tbody>")
+    for row in kind_table_rows(results):
+        out.append(f"<tr><td>{e(row[0])}</td>"
+                   + "".join(f'<td class="num">{e(c)}</td>' for c in row[1:]) + "</tr>")
+    out.append("</tbody></table>")
     out.append("<h2>Summary</h2><table><thead><tr><th>check</th><th>kind</th><th>reference</th>"
                "<th>metric</th><th>value</th><th>tolerance</th><th>unit</th><th>outcome</th>"
                "</tr></thead><tbody>")
@@ -348,6 +376,10 @@ def render_markdown(results: Sequence[CheckResult],
     lines += ["Every metric is an error; a check passes when value <= tolerance. A *known "
               "deviation* compares one of the paper's simplifications with independent data it "
               "is known not to reproduce; its failure is the finding.", ""]
+    lines += ["| kind | checks | " + " | ".join(_KIND_TABLE_OUTCOMES) + " |",
+              "|---|" + "---:|" * (1 + len(_KIND_TABLE_OUTCOMES))]
+    lines += ["| " + " | ".join(row) + " |" for row in kind_table_rows(results)]
+    lines += [""]
     lines += ["| check | kind | reference | metric | value | tolerance | unit | outcome |",
               "|---|---|---|---|---:|---:|---|---|"]
     for r in results:
@@ -431,7 +463,8 @@ def run_validation(out_dir: str | os.PathLike, *, only: Iterable[str] | None = N
         iterable = progress(checks) if progress is not None else checks
         results = [c.run(staging) for c in iterable]
         write_text_atomic(staging / "summary.json",
-                          json.dumps(summary_records(results), indent=2, allow_nan=False) + "\n")
+                          json.dumps(summary_document(results), indent=2, allow_nan=False)
+                          + "\n")
         for app in appendices:
             write_bytes_atomic(staging / app.figure_name, Path(app.figure).read_bytes())
         write_text_atomic(staging / "report.md", render_markdown(results, appendices))
@@ -466,10 +499,12 @@ __all__ = [
     "ValidationReport",
     "format_value",
     "kind_counts",
+    "kind_table_rows",
     "kinds_sentence",
     "planned_files",
     "render_html",
     "render_markdown",
     "run_validation",
+    "summary_document",
     "summary_records",
 ]
