@@ -40,6 +40,7 @@ Usage::
     .venv/bin/python benchmarks/accuracy_cost.py --plot /tmp/a.png  # + the plot there
     .venv/bin/python benchmarks/accuracy_cost.py --record   # RESULTS.md, the plot, README lines
     .venv/bin/python benchmarks/accuracy_cost.py --only quality     # one knob
+    .venv/bin/python benchmarks/accuracy_cost.py --record --only in_water_model  # its table
 
 Without ``--record`` nothing tracked is written (``make bench`` does not record).
 """
@@ -950,6 +951,46 @@ def record(rows: list[Row], loads: tuple[str, str], skipped: list[str], seconds_
     record_section("accuracy_cost", "\n".join(lines))
 
 
+def replace_group_tables(text: str, rows: list[Row], note: str) -> str:
+    """``text`` (the study's RESULTS.md section) with the tables of the knob groups in
+    ``rows`` replaced by theirs, each followed by ``note`` (``--record --only``).
+
+    A group's block is its ``**group** —`` line to the blank line that ends its table; a
+    group the section does not have yet is added before the section's end marker.
+    """
+    lines = text.split("\n")
+    for group in dict.fromkeys(r.knob for r in rows):
+        new = tables_markdown([r for r in rows if r.knob == group])
+        new = new[:-1] + ["", note, ""]
+        start = next((i for i, ln in enumerate(lines) if ln.startswith(f"**{group}** —")), None)
+        if start is None:
+            start = stop = lines.index(END)
+        else:
+            stop = start + 2  # the table's header line
+            while stop < len(lines) and lines[stop].startswith("|"):
+                stop += 1
+            # a note of an earlier --only run stays replaced, not stacked
+            if stop + 1 < len(lines) and lines[stop + 1].startswith("*Re-measured alone"):
+                stop += 2
+            stop += 1  # the blank line after the table
+        lines[start:stop] = new
+    return "\n".join(lines)
+
+
+def record_only(rows: list[Row], names: list[str], now: str) -> None:
+    """Re-record the tables of the knobs ``names`` alone in RESULTS.md's study section; the
+    rest of the section (header, other knobs, plot) stays the whole study's."""
+    text = RESULTS.read_text(encoding="utf-8")
+    if BEGIN not in text or END not in text:
+        raise SystemExit("--record --only needs a recorded whole study in RESULTS.md")
+    section = text[text.index(BEGIN):text.index(END) + len(END)]
+    loads = " ".join(f"{x:.2f}" for x in os.getloadavg())
+    note = (f"*Re-measured alone on {now} (`accuracy_cost.py --record --only "
+            f"{' '.join(names)}`, load average {loads} after it); the header above, the other "
+            "tables and `accuracy_cost.png` are the whole study's.*")
+    record_section("accuracy_cost", replace_group_tables(section, rows, note))
+
+
 def readme_block(rows: list[Row], now: str) -> str | None:
     """The README's table of what each preset buys, from this run's whole frames."""
     from marineopt.render.plan import QUALITY_SETTINGS
@@ -989,10 +1030,12 @@ def main(argv=None) -> int:
     ap.add_argument("--plot", type=Path, metavar="PATH",
                     help="also draw the plot into PATH (an untracked file of your choice)")
     ap.add_argument("--only", nargs="+", choices=list(KNOBS),
-                    help="measure only these knobs (prints them)")
+                    help="measure only these knobs (prints them; with --record, replaces "
+                         "only their tables in RESULTS.md)")
     args = ap.parse_args(argv)
-    if args.only and args.record:
-        ap.error("--record needs the whole study (RESULTS.md and the plot show every knob)")
+    if args.only and args.record and "quality" in args.only:
+        ap.error("--record --only quality: the whole frames choose the presets and write the "
+                 "README's table; record the whole study")
     load0 = " ".join(f"{x:.2f}" for x in os.getloadavg())
     t0, cpu0 = time.perf_counter(), cpu_seconds()
     rows: list[Row] = []
@@ -1023,7 +1066,9 @@ def main(argv=None) -> int:
     if args.plot:
         plot(rows, args.plot)
         print(f"wrote {args.plot}")
-    if args.record:
+    if args.record and args.only:
+        record_only(rows, args.only, _now())
+    elif args.record:
         now = _now()
         plot(rows, PLOT)
         print(f"wrote {PLOT}")

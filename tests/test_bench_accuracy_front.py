@@ -90,3 +90,20 @@ def test_rows_of_different_scenes_do_not_compete():
     # without the scene, the ocean rows would compete with coastal's faster exact rte row
     flat = ac.front_status([r._replace(scene="") for r in rows])
     assert flat[0][0] == ac.DOMINATED
+
+
+def test_record_only_replaces_one_knobs_table():
+    # --record --only: the knob's table is replaced in place (and its note with it on a
+    # second run), every other line of the section is kept
+    t = ac.Timing(0.2, 0.19, 0.195, 0.205, 0.21, 5)
+    section = "\n".join([ac.BEGIN, "header", "", "**other knob** — error: x.", "",
+                         "| a |", "|:-|", "| 1 |", "", "**in-water model** — error: old.", "",
+                         "| setting |", "|:---|", "| old row |", "", "tail", ac.END])
+    rows = [ac.Row("in-water model", "rte (ocean)", 0.0, t, "ref", scene="ocean")]
+    once = ac.replace_group_tables(section, rows, "*Re-measured alone on D1.*")
+    twice = ac.replace_group_tables(once, rows, "*Re-measured alone on D2.*")
+    for text, note in ((once, "D1"), (twice, "D2")):
+        assert "old row" not in text and "| rte (ocean) | 0 |" in text
+        assert f"*Re-measured alone on {note}.*" in text
+        assert text.count("**in-water model**") == 1 and text.count("Re-measured") == 1
+        assert "| 1 |" in text and "header" in text and text.endswith("tail\n" + ac.END)

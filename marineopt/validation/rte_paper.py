@@ -44,7 +44,8 @@ BOTTOM_ALBEDO = 0.3
 #: time; 64 -> 128 streams moves the nadir Lu by 0.8 % (tests/test_rte.py).
 SOLVER = dict(streams=64, diffuse_streams=16, interface_nodes=4, azimuth_steps=12)
 #: The reference's own accuracy: stream truncation (0.8 %) plus the agreement with the
-#: seven-model average of Mobley et al. 1993 (within 2 s/x, a few per cent for Lu). A model
+#: seven-model average of Mobley et al. 1993 (within s/x, a few per cent for Lu, in 40 of 42
+#: cells; validation/rte.py). A model
 #: within this of the RTE everywhere would be as good as the reference can tell. [relative]
 REFERENCE_ACCURACY = 0.03
 
