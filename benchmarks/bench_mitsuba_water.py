@@ -340,8 +340,11 @@ def run_preset(mi, name, args, spectral: bool) -> dict:
     water = (f"{wd.type if wd.type is not None else f't = {wd.turbidity:g}'}, "
              + ("deep" if math.isinf(wd.depth_m) else
                 f"{wd.depth_m:g} m, bottom albedo {wd.bottom_albedo:g}"))
-    return dict(name=name, water=water, mask=mask, ref=ref, ref_a=ref_a, ref_b=ref_b,
-                one_spp=one_spp, noise=noise, noise_blocks=noise_blocks, block=k,
+    from marineopt.render.shade import water_refractive_index
+
+    n_water = float(water_refractive_index(wd, base.temperatures.water_c))
+    return dict(name=name, water=water, n_water=n_water, mask=mask, ref=ref, ref_a=ref_a,
+                ref_b=ref_b, one_spp=one_spp, noise=noise, noise_blocks=noise_blocks, block=k,
                 ref_s=ta + tb, jit_s=jit_s, load_s=mr.load_s, medium_how=mr.medium_how,
                 b_split=mr.b_split, backscatter=ms.tabphase_backscatter_fraction(mr.phase),
                 models=models, ladder=ladder, avail=avail, triangles=mr.triangles)
@@ -417,6 +420,8 @@ def record(rows, args, variant, note, version, total_s) -> None:
 
     date = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     r0 = rows[0]
+    n_text = ", ".join(f"{r['name']} {r['n_water']:.4f}" for r in rows if "n_water" in r)
+    n_text = n_text or "as marineopt renders it"
     lines = [
         BEGIN,
         "## marineopt's water against a Monte Carlo reference (Mitsuba 3 `volpath`; "
@@ -428,7 +433,9 @@ def record(rows, args, variant, note, version, total_s) -> None:
         "wall-clock and only comparable within one run).",
         "",
         "Scene per preset: its exported FFT surface (PLY, tiled out to "
-        f"{args.reach_m:g} m, flat beyond), a smooth dielectric n = 4/3 over a homogeneous "
+        f"{args.reach_m:g} m, flat beyond), a smooth dielectric of the scene water's n "
+        f"({n_text}) "
+        "over a homogeneous "
         "scattering medium with the water's own a and b (`water_iops`, as marineopt renders: "
         f"sigma_t = a + b, albedo = b/(a + b); medium {r0['medium_how']}), `tabphase` "
         "(2049 nodes in cos) of the Petzold average-particle phase function (Mobley et al. "
@@ -439,7 +446,10 @@ def record(rows, args, variant, note, version, total_s) -> None:
         f"max_depth {MAX_DEPTH}. marineopt: the preset at quality balanced, glint and foam "
         "off, reflection occlusion on, `[sky] model = \"constant\"`. The physics differ on "
         "purpose: marineopt's `paper` model replaces in-water scattering by the eq. (6)-(7) "
-        "closed form; Mitsuba traces it with the physical phase function.",
+        "closed form, its `rte` model by the shipped tables of CDISORT solutions "
+        "(`marineopt.water.rte_table`: flat surface, uniform sky, the same Petzold + Morel "
+        "phase function mixed per wavelength; over a bottom, the bottom table) read along "
+        "each pixel's refracted ray; Mitsuba traces the scattering with the phase function.",
         "",
         "CIEDE2000 (colour-science) of XYZ relative to the sky (sky Y = 1, D65 white) over "
         "the sea pixels (centre ray below the horizon). Reference = mean of two Mitsuba "

@@ -187,9 +187,20 @@ def test_bad_input():
 def test_mobley1993_canonical_problems(case):
     from marineopt.validation.rte import mobley1993_problem
 
+    from marineopt.validation.rte import KNOWN_DEVIATION_CELLS, aomc_problem2_ed
+
     res = mobley1993_problem(*case, streams=64)  # the report uses 96 streams
-    bad = res.errors > res.tolerances
-    assert not np.any(bad), (res.errors[bad], res.tolerances[bad])
+    bad = res.errors > res.tolerances  # tolerance: the models' spread s/x + print precision
+    known = np.zeros_like(bad)
+    if case in KNOWN_DEVIATION_CELLS:  # Ed at one depth (validation/rte.py, a strict xfail)
+        known[np.isclose(res.optical_depth, KNOWN_DEVIATION_CELLS[case]), 0] = True
+        assert np.all(bad[known]), "the known deviation is gone: update validation/rte.py"
+        # an independent Monte Carlo (AOMC) is nearer the solver than the 1993 average there
+        tau_a, ed_a = aomc_problem2_ed(case[1])
+        i = int(np.flatnonzero(np.isclose(tau_a, KNOWN_DEVIATION_CELLS[case]))[0])
+        ours, pub = res.ours[known][0], res.published[known][0]
+        assert abs(ours / ed_a[i] - 1.0) < abs(ours / pub - 1.0)
+    assert not np.any(bad & ~known), (res.errors[bad & ~known], res.tolerances[bad & ~known])
 
 
 def test_missing_extra_names_it(monkeypatch):
@@ -208,3 +219,24 @@ def test_render_does_not_import_the_solver():
     code = ("import sys, marineopt.render, marineopt.water; "
             "assert 'nanodisort' not in sys.modules and 'marineopt.water.rte' not in sys.modules")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_response_cache_reuses_the_surface_and_changes_nothing():
+    # The pseudo-beams' responses do not depend on the sun (solve_rte, response_cache): a
+    # series of suns with one cache equals the same solves without it, bit for bit, and a
+    # different water is not served from the cache.
+    ph = rte.prepare_phase(rte.phase_rayleigh, 16)
+    kw = dict(streams=16, diffuse_streams=8, interface_nodes=4, azimuth_steps=8,
+              view_zenith_air_deg=[0.0, 40.0], relative_azimuth_deg=[0.0, 90.0],
+              bottom_optical_depth=2.0, bottom_albedo=0.3)
+    cache: dict = {}
+    for sz in (10.0, 50.0):
+        a = rte.solve_rte([0.0, 1.0], 0.7, ph, sz, response_cache=cache, **kw)
+        b = rte.solve_rte([0.0, 1.0], 0.7, ph, sz, **kw)
+        np.testing.assert_array_equal(a.lu, b.lu)
+        np.testing.assert_array_equal(a.ed, b.ed)
+    key = cache["key"]
+    c = rte.solve_rte([0.0, 1.0], 0.5, ph, 50.0, response_cache=cache, **kw)
+    d = rte.solve_rte([0.0, 1.0], 0.5, ph, 50.0, **kw)
+    np.testing.assert_array_equal(c.lu, d.lu)
+    assert cache["key"] != key

@@ -153,9 +153,12 @@ def test_rte_water_radiance_shape_bottom_and_xyz_table(rng):
     deep = water_radiance(rte, mu, bottom=False, cos_phi=cphi)
     shallow = water_radiance(rte, mu, bottom=True, cos_phi=cphi)
     assert deep.shape == (200, 8) and np.all(np.isfinite(deep)) and np.all(deep > 0)
-    # eq. (6) with the table's Ldf(0): a bright bottom through 3 m adds light in the red-free
-    # blue-green; z -> 0 gives the bottom alone (checked in test_transport); here: it differs
-    assert not np.allclose(deep, shallow)
+    # the bottom table: a bright bottom through 3 m of type II adds light (z -> 0 gives the
+    # bottom alone, test_bottom_at_zero_depth_is_the_bottom_alone)
+    assert rte.water_rte.lu_bottom is not None and paper.water_rte is None
+    # (to the float32 storage of the black-bottom radiance where the bottom is 9 optical
+    # depths down, 780 nm)
+    assert np.all(shallow >= deep * (1 - 1e-5)) and not np.allclose(deep, shallow)
     # the XYZ (mu, azimuth) table against the spectral evaluation: bilinear in mu on 513 nodes
     # (spacing 1/512) of a function linear in mu between the RTE table's view nodes, and
     # exact at the azimuth nodes: agreement to interpolation noise
@@ -185,6 +188,9 @@ def test_explain_states_the_in_water_model(runner, tmp_path):
     assert res.exit_code == 0, res.output
     m = json.loads(res.output)["plan"]["in_water_model"]
     assert m["transport"] == "rte" and "table" in m["reason"]
+    # a visible bottom: the reason names the bottom table
+    assert json.loads(res.output)["plan"]["effects"]["bottom"]["enabled"] is True
+    assert "second table over the bottom's optical depth" in m["reason"]
     txt = runner.invoke(main, ["render", "--explain"])
     assert txt.exit_code == 0 and "in-water model paper" in txt.output
 
@@ -201,3 +207,142 @@ def test_relative_azimuth_convention():
                      [-h[1] * 0.5, h[0] * 0.5, -0.866], [0.0, 0.0, -1.0]])
     np.testing.assert_allclose(_relative_azimuth_cosine(rte, rays), [1.0, -1.0, 0.0, 1.0],
                                atol=1e-12)
+
+
+# ---------------------------------------------------------------- the bottom table
+BOTTOM_AXES = AXES + ("bottom_optical_depth",)
+
+
+@pytest.fixture(scope="module")
+def bottom():
+    return rte_table.load_bottom_table()
+
+
+def test_bottom_table_shape_nodes_and_provenance(table, bottom):
+    taus = rte_table.bottom_axes()["bottom_optical_depth"]
+    np.testing.assert_array_equal(bottom.bottom_optical_depth, taus)
+    shape = tuple(len(getattr(table, n)) for n in AXES) + (len(taus),)
+    assert bottom.lu0_sun.shape == shape
+    assert bottom.lu_per_bottom_exitance.shape == (shape[1], shape[3], shape[4], len(taus))
+    for v in (bottom.lu0_sun, bottom.lu0_sky, bottom.ed_bottom_sun, bottom.ed_bottom_sky,
+              bottom.lu_per_bottom_exitance, bottom.bottom_return):
+        assert np.all(np.isfinite(v)) and np.all(v >= 0.0)
+    for key in ("# solver:", "nanodisort", "# streams:", "# date:", "# command:",
+                "# cpu_seconds:"):
+        assert key in bottom.provenance
+    # a black bottom hides light: never brighter than deep water (to the float32 storage),
+    # and the water below 25.6 optical depths hides little of it
+    deep = table.lu_sun[..., None]
+    assert np.all(bottom.lu0_sun <= deep * (1 + 1e-5))
+    assert np.all(np.diff(bottom.lu0_sun, axis=-1) >= -1e-6 * deep)  # more water, more light
+    # bottom_return stays below 1 (a fraction of the bottom's own light); at tau = 0 it is the
+    # surface's internal reflectance of diffuse light (the TIR share alone is 1 - 1/n^2 = 0.44)
+    assert np.all(bottom.bottom_return < 1.0)
+    r0 = bottom.bottom_return[..., 0]
+    assert np.all(r0 > 1.0 - 1.0 / table.n_water**2) and np.all(r0 < 0.5)
+
+
+def test_bottom_albedo_is_exact_at_a_node(table, bottom):
+    # The albedo needs no axis (module docstring): at a node of every other axis the table with
+    # rho = 0.4 must equal a live solve with rho = 0.4 to the solver's and float32's precision.
+    import nanodisort  # noqa: F401  (the extra 'reference', installed by make test: fail if broken)
+    from marineopt.constants import N_WATER
+    from marineopt.optics.fresnel import fresnel_dielectric
+    from marineopt.water import rte
+
+    ax = rte_table.table_axes()
+    sz, u, fw, tau, rho = ax["sun_zenith_deg"][4], ax["u"][6], ax["water_fraction"][2], 0.8, 0.4
+    ph = rte_table._phase(fw)
+    w0 = float(rte_table.albedo_single_scattering(u, rte_table._bb_over_b(ph)))
+    views, azs = ax["view_zenith_air_deg"][[0, 4, 7]], ax["relative_azimuth_deg"][[0, 6, 12]]
+    res = rte.solve_rte([0.0, tau], w0, ph, sz, n_water=N_WATER, bottom_optical_depth=tau,
+                        bottom_albedo=rho, view_zenith_air_deg=views, relative_azimuth_deg=azs,
+                        streams=rte_table.STREAMS, diffuse_streams=rte_table.DIFFUSE_STREAMS)
+    mu_s = np.cos(np.radians(sz))
+    live = res.lu[:, 0, :] / (mu_s * float(fresnel_dielectric(mu_s, 1.0, N_WATER).t))
+    got = rte_table.lookup_bottom(table, bottom, sz, views, azs, u, fw, tau, rho)
+    np.testing.assert_allclose(got, live, rtol=2e-5)
+
+
+def test_bottom_at_zero_depth_is_the_bottom_alone(table, bottom):
+    # tau_b = 0: no water, so Lu(0-) = rho Ed / (pi (1 - rho r_i)) per unit transmitted
+    # irradiance, the bottom's radiance with the surface's internal reflection fed back
+    rho = 0.5
+    r_i = rte_table.diffuse_internal_reflectance(table.n_water)
+    lu_sun, lu_sky = rte_table.bottom_scene_nodes(table, bottom, 35.0, [0.02, 0.3], [0.1, 0.9],
+                                                  [0.0, 0.0], rho)
+    want = rho / (np.pi * (1.0 - rho * r_i))
+    np.testing.assert_allclose(lu_sun, want, rtol=1e-12)
+    np.testing.assert_allclose(lu_sky, want, rtol=1e-12)
+    # a black bottom at great optical depth: deep water
+    deep_sun, _ = rte_table.scene_nodes(table, 35.0, [0.02, 0.3], [0.1, 0.9])
+    far, _ = rte_table.bottom_scene_nodes(table, bottom, 35.0, [0.02, 0.3], [0.1, 0.9],
+                                          [200.0, 200.0], 0.0)
+    np.testing.assert_allclose(far, deep_sun, rtol=1e-5)
+
+
+def _bottom_components(table, bottom):
+    """Each interpolated component of the bottom table with its axes (for the bounds)."""
+    t = bottom.bottom_optical_depth
+    full = [table.sun_zenith_deg, table.view_zenith_air_deg, table.relative_azimuth_deg,
+            np.log(table.u), table.water_fraction, t]
+    return {"hidden": (bottom.hidden_sun, full),
+            "log_ed": (bottom.log_ed_sun, [full[0], full[3], full[4], t]),
+            "log_lb": (bottom.log_lb, [full[1], full[3], full[4], t]),
+            "r_b": (bottom.bottom_return, [full[3], full[4], t])}
+
+
+def _bound_at(g: np.ndarray, nodes: list, point: tuple) -> float:
+    """Sum over the axes of the linear-interpolation bound (:func:`_linear_bound`) of g at a
+    point (absolute, in g's unit), over the cell's corners in the other axes."""
+    idx = [int(np.clip(np.searchsorted(n, x) - 1, 0, len(n) - 2)) for n, x in zip(nodes, point)]
+    total = 0.0
+    for k, (n, x) in enumerate(zip(nodes, point)):
+        sl = tuple(slice(None) if j == k else slice(idx[j], idx[j] + 2) for j in range(len(nodes)))
+        total += _linear_bound(n, g[sl], k, x)
+    return total
+
+
+@pytest.mark.parametrize("seed", [4, 5])
+def test_bottom_table_against_live_solves_off_nodes(table, bottom, seed):
+    # A random point strictly inside a cell on every axis (tau_b from 0.05 on), an albedo,
+    # and a tolerance from the table's own curvature (as for the deep table): the relative
+    # error of Lu0 = (1 - e^-h) Lu_deep is the deep table's plus e^-h / (1 - e^-h) times
+    # the bound of h, that of the bottom term the bounds of ln Ed_b + ln L_b plus
+    # rho bound(r_b) / (1 - rho r_b); the two weighted by their shares of Lu.
+    import nanodisort  # noqa: F401  (the extra 'reference', installed by make test: fail if broken)
+    rng = np.random.default_rng(seed)
+    ax = {**rte_table.table_axes(), "bottom_optical_depth":
+          rte_table.bottom_axes()["bottom_optical_depth"][1:]}
+    pt = {}
+    for name in BOTTOM_AXES:
+        n = np.log(ax[name]) if name in ("u", "bottom_optical_depth") else ax[name]
+        i = rng.integers(0, len(n) - 1)
+        pt[name] = n[i] + rng.uniform(0.2, 0.8) * (n[i + 1] - n[i])
+    u, tau = float(np.exp(pt["u"])), float(np.exp(pt["bottom_optical_depth"]))
+    rho = float(rng.uniform(0.1, 0.9))
+    live = rte_table.solve_bottom_point([pt["sun_zenith_deg"]], [pt["view_zenith_air_deg"]],
+                                        [pt["relative_azimuth_deg"]], u, pt["water_fraction"],
+                                        tau)
+    lu0 = float(live.lu0_sun[0, 0, 0])
+    term = float(rho * live.ed_bottom_sun[0] * live.lu_per_bottom_exitance[0]
+                 / (1.0 - rho * live.bottom_return))
+    got = rte_table.lookup_bottom(table, bottom, pt["sun_zenith_deg"], pt["view_zenith_air_deg"],
+                                  pt["relative_azimuth_deg"], u, pt["water_fraction"], tau,
+                                  rho)[0, 0]
+    comp = _bottom_components(table, bottom)
+    full = (pt["sun_zenith_deg"], pt["view_zenith_air_deg"], pt["relative_azimuth_deg"],
+            pt["u"], pt["water_fraction"], tau)
+    sub = {"hidden": full, "log_ed": (full[0], full[3], full[4], tau),
+           "log_lb": (full[1], full[3], full[4], tau), "r_b": (full[3], full[4], tau)}
+    b = {k: _bound_at(g, nodes, sub[k]) for k, (g, nodes) in comp.items()}
+    f = lu0 / (lu0 + term)
+    hidden = -np.log1p(-min(lu0 / float(rte_table.solve_point(
+        pt["sun_zenith_deg"], [pt["view_zenith_air_deg"]], [pt["relative_azimuth_deg"]], u,
+        pt["water_fraction"])[0, 0]), 1 - 1e-9))
+    e_deep = _cell_tolerance(table, pt["sun_zenith_deg"], pt["view_zenith_air_deg"],
+                             pt["relative_azimuth_deg"], u, pt["water_fraction"])
+    e_lu0 = e_deep + b["hidden"] * np.exp(-hidden) / -np.expm1(-hidden)
+    e_term = b["log_ed"] + b["log_lb"] + rho * b["r_b"] / (1.0 - rho * live.bottom_return)
+    tol = f * e_lu0 + (1 - f) * e_term
+    assert abs(got / (lu0 + term) - 1.0) <= tol, (pt, rho, got, lu0 + term, tol)

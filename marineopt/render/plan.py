@@ -369,8 +369,12 @@ def _transport_reason(scene, plan: _Decisions) -> str:
                "solutions of the radiative transfer equation (marineopt.water.rte_table; "
                "deep water over sun and view zenith, relative azimuth, bb/(a+bb) and b_w/b)")
         if math.isfinite(w.depth_m) and plan.enabled("bottom"):
-            why += (f"; the bottom at {w.depth_m:g} m is not in the table: eq. (6)'s bottom "
-                    "term is kept on top of the table's deep-water radiance")
+            why += (f"; the bottom at {w.depth_m:g} m (albedo {w.bottom_albedo:g}) is visible: "
+                    "its second table over the bottom's optical depth c z, the Lambertian "
+                    "albedo exact (marineopt.water.rte_table.bottom_scene_nodes)")
+        elif math.isfinite(w.depth_m):
+            why += (f"; the bottom at {w.depth_m:g} m is not visible (the bottom effect is "
+                    "off): the deep-water table")
         return why
     return ("the default (water.transport = \"paper\"): the paper's eq. (6)-(7) closed form; "
             "against the RTE table (\"rte\") it measured p99 CIEDE2000 below 1 on the ocean, "

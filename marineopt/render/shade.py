@@ -18,8 +18,9 @@ For a view ray that meets the sea, with the pixel's filtered slope moments
    (:func:`marineopt.water.transport.radiance_below_surface`, with the bottom
    where the scene has one) or, with ``water.transport = "rte"``, by the shipped table
    of the radiative transfer equation's solutions (:mod:`marineopt.water.rte_table`:
-   deep water over view and sun angle and relative azimuth, eq. (6)'s bottom term kept
-   on top), carried out through the surface with the Fresnel
+   over view and sun angle and relative azimuth, deep water or, where the scene has a
+   bottom, its second table over the bottom's optical depth with the bottom's albedo
+   exact), carried out through the surface with the Fresnel
    transmittance T and the n^2 law, :math:`L_{air} = T L(0) (n_{air}/n_w)^2`
    (the paper omits the n^2 factor for a viewer above the water; with it the
    water-leaving radiance is 1/n^2 = 0.5625 of the paper's).
@@ -320,7 +321,9 @@ def _build_lighting(scene, wavelength_nm: FloatArray, *,
         v.flags.writeable = False
     water_rte = None
     if getattr(scene.water, "transport", "paper") == "rte":
-        water_rte = rte_water(zen if sun_up else None, e_sun * t_sun, e_sky_t, a, b, bb)
+        water_rte = rte_water(zen if sun_up else None, e_sun * t_sun, e_sky_t, a, b, bb,
+                              depth_m=float(scene.water.depth_m),
+                              bottom_albedo=float(scene.water.bottom_albedo))
     return Lighting(
         sky=sky, sun_up=sun_up, sun_solid_angle_sr=float(SUN_SOLID_ANGLE_SR),
         depth_m=float(scene.water.depth_m), bottom_albedo=float(scene.water.bottom_albedo),
@@ -476,10 +479,14 @@ class RTEWater(NamedTuple):
     lu: FloatArray
     #: Refractive index of the table's water (the views' refraction). [unitless]
     n_water: float
+    #: Lu(0-) over the scene's Lambertian bottom at the same nodes (the bottom table), None
+    #: for deep water. [W m^-2 sr^-1 nm^-1]
+    lu_bottom: FloatArray | None = None
 
 
 def rte_water(sun_zenith_deg: float | None, ed0_sun: FloatArray, ed0_sky: FloatArray,
-              a: FloatArray, b: FloatArray, bb: FloatArray) -> RTEWater:
+              a: FloatArray, b: FloatArray, bb: FloatArray, *, depth_m: float = math.inf,
+              bottom_albedo: float = 0.0) -> RTEWater:
     """The shipped RTE table (:mod:`marineopt.water.rte_table`) evaluated for a scene.
 
     Parameters
@@ -491,6 +498,10 @@ def rte_water(sun_zenith_deg: float | None, ed0_sun: FloatArray, ed0_sky: FloatA
         two parts of :attr:`Lighting.ed0`). [W m^-2 nm^-1]
     a, b, bb : (n_wl,) ndarray
         Water IOPs. [m^-1]
+    depth_m, bottom_albedo : float, optional
+        A Lambertian bottom (finite ``depth_m``): then ``lu_bottom`` is the bottom table's
+        Lu(0-) at the optical depth (a + b) depth_m with that albedo
+        (:func:`marineopt.water.rte_table.bottom_scene_nodes`). [m], [unitless]
 
     Returns
     -------
@@ -508,30 +519,42 @@ def rte_water(sun_zenith_deg: float | None, ed0_sun: FloatArray, ed0_sky: FloatA
     u = np.where(den > 0.0, bb / np.where(den > 0.0, den, 1.0), 0.0)
     bb_b = np.where(b > 0.0, bb / np.where(b > 0.0, b, 1.0), tab.bb_over_b_particle)
     fw = rte_table.water_fraction_from_bb_over_b(bb_b, tab)
-    lu_sun, lu_sky = rte_table.scene_nodes(tab, 0.0 if sun_zenith_deg is None
-                                           else float(sun_zenith_deg), u, fw)
-    lu = lu_sky[:, None, :] * np.asarray(ed0_sky, float)[None, None, :]
-    if sun_zenith_deg is not None:
-        lu = lu + lu_sun * np.asarray(ed0_sun, float)[None, None, :]
-    lu.flags.writeable = False
-    return RTEWater(tab.view_zenith_air_deg, tab.relative_azimuth_deg, lu, tab.n_water)
+    sz = 0.0 if sun_zenith_deg is None else float(sun_zenith_deg)
+
+    def combine(lu_sun, lu_sky):
+        lu = lu_sky[:, None, :] * np.asarray(ed0_sky, float)[None, None, :]
+        if sun_zenith_deg is not None:
+            lu = lu + lu_sun * np.asarray(ed0_sun, float)[None, None, :]
+        lu.flags.writeable = False
+        return lu
+
+    lu = combine(*rte_table.scene_nodes(tab, sz, u, fw))
+    lu_bottom = None
+    if math.isfinite(depth_m):
+        tau_b = (np.asarray(a, float) + np.asarray(b, float)) * float(depth_m)
+        lu_bottom = combine(*rte_table.bottom_scene_nodes(
+            tab, rte_table.load_bottom_table(), sz, u, fw, tau_b, float(bottom_albedo)))
+    return RTEWater(tab.view_zenith_air_deg, tab.relative_azimuth_deg, lu, tab.n_water,
+                    lu_bottom)
 
 
-def _rte_deep_radiance(w: RTEWater, mu: FloatArray, cos_phi: FloatArray | None) -> FloatArray:
-    """Bilinear read of :attr:`RTEWater.lu` at refracted cosines ``mu`` (M,) and relative
-    azimuth cosines ``cos_phi`` (M,) (None: the azimuthal mean). -> (M, n_wl)"""
+def _rte_radiance(w: RTEWater, mu: FloatArray, cos_phi: FloatArray | None, *,
+                  bottom: bool = False) -> FloatArray:
+    """Bilinear read of :attr:`RTEWater.lu` (``bottom``: of ``lu_bottom``) at refracted
+    cosines ``mu`` (M,) and relative azimuth cosines ``cos_phi`` (M,) (None: the azimuthal
+    mean). -> (M, n_wl)"""
     from marineopt.water.rte_table import lerp_axis, interpolation_weights
 
     # the in-air view zenith of the ray refracted to mu: sin(theta_air) = n sin(theta_w)
     sin_air = np.clip(w.n_water * np.sqrt(np.maximum(1.0 - mu * mu, 0.0)), 0.0, 1.0)
     iv, wv = interpolation_weights(w.view_zenith_air_deg, np.degrees(np.arcsin(sin_air)))
+    v = w.lu_bottom if bottom and w.lu_bottom is not None else w.lu
     if cos_phi is None:
         phi = w.relative_azimuth_deg
-        lu = np.trapezoid(w.lu, phi, axis=1) / (phi[-1] - phi[0])  # (view, n_wl)
+        lu = np.trapezoid(v, phi, axis=1) / (phi[-1] - phi[0])  # (view, n_wl)
         return lerp_axis(lu, 0, iv, wv)
     phi_deg = np.degrees(np.arccos(np.clip(cos_phi, -1.0, 1.0)))
     ia, wa = interpolation_weights(w.relative_azimuth_deg, phi_deg)
-    v = w.lu
     return (v[iv, ia] * ((1 - wv) * (1 - wa))[:, None] + v[iv + 1, ia] * (wv * (1 - wa))[:, None]
             + v[iv, ia + 1] * ((1 - wv) * wa)[:, None] + v[iv + 1, ia + 1] * (wv * wa)[:, None])
 
@@ -540,22 +563,22 @@ def water_radiance(lighting: Lighting, mu: FloatArray, *, bottom: bool = True,
                    cos_phi: FloatArray | None = None) -> FloatArray:
     """Upwelling radiance just below the surface for refracted cosines ``mu``.
 
-    The paper's eq. (6)-(7) (``water.transport = "paper"``), or eq. (6) with the RTE
-    table's deep-water radiance in place of eq. (7)'s Ldf(0) (``"rte"``; then
-    ``cos_phi``, the cosine of the relative azimuth of each ray (M,) in the table's
-    convention, selects the azimuth, None the azimuthal mean). ``bottom=False`` treats the
-    water as optically deep (the bottom effect off).
+    The paper's eq. (6)-(7) (``water.transport = "paper"``), or the RTE tables (``"rte"``:
+    the deep table, or the bottom table where the scene has a bottom; then ``cos_phi``, the
+    cosine of the relative azimuth of each ray (M,) in the table's convention, selects the
+    azimuth, None the azimuthal mean). ``bottom=False`` treats the water as optically deep
+    (the bottom effect off).
     Returns (M, n_wl) [W m^-2 sr^-1 nm^-1].
     """
     from marineopt.water.transport import radiance_below_surface
 
+    if lighting.water_rte is not None:
+        return _rte_radiance(lighting.water_rte, np.asarray(mu, float), cos_phi,
+                             bottom=bottom and math.isfinite(lighting.depth_m))
     depth = lighting.depth_m if bottom else math.inf
-    ldf0 = (None if lighting.water_rte is None
-            else _rte_deep_radiance(lighting.water_rte, np.asarray(mu, float), cos_phi))
     return radiance_below_surface(mu[:, None], depth_m=depth, a=lighting.a, b=lighting.b,
                                   bb=lighting.bb, kd=lighting.kd,
-                                  ed0=lighting.ed0, bottom_albedo=lighting.bottom_albedo,
-                                  ldf0=ldf0)
+                                  ed0=lighting.ed0, bottom_albedo=lighting.bottom_albedo)
 
 
 #: Nodes of the tabulated water-leaving radiance over mu in [0, 1].

@@ -407,7 +407,7 @@ def solve_rte(optical_depth: ArrayLike, albedo_single_scattering: float, phase: 
               view_zenith_air_deg: ArrayLike = (), relative_azimuth_deg: ArrayLike = (0.0,),
               streams: int = 64, diffuse_streams: int = 32, interface_nodes: int = 8,
               internal_reflection: bool = True,
-              azimuth_steps: int = 24) -> RTEResult:
+              azimuth_steps: int = 24, response_cache: dict | None = None) -> RTEResult:
     r"""
     Light field in a homogeneous water body below a flat surface, by CDISORT.
 
@@ -453,6 +453,12 @@ def solve_rte(optical_depth: ArrayLike, albedo_single_scattering: float, phase: 
         Feed the internally reflected light back (the default); False leaves it out.
     azimuth_steps : int, optional
         Equal azimuth steps M of the pseudo-beams round the circle.
+    response_cache : dict, optional
+        A dict the caller keeps between calls: the pseudo-beams' DISORT responses (which
+        depend on the water, the bottom and the output grid, not on the sun or the sky) are
+        kept there and reused by the next call with the same water, bottom and grid, so a
+        series of sun angles costs one set of pseudo-beam runs (the RTE tables' generator).
+        The results are the same as without it (``tests/test_rte.py``).
 
     Returns
     -------
@@ -610,8 +616,17 @@ def solve_rte(optical_depth: ArrayLike, albedo_single_scattering: float, phase: 
     need_diffuse = np.any(refl > 0.0) or np.any(sky > 0.0)
     ed_reflected = 0.0
     if need_diffuse:
-        ds_diffuse = make_state(min(diffuse_streams, streams))
-        responses = [run(ds_diffuse, float(m), 1.0) for m in mu_nodes]
+        key = (tau_bottom, w0, albedo, min(diffuse_streams, streams), phase.moments.tobytes(),
+               phase.p.tobytes(), phase.mu.tobytes(), utau.tobytes(), umu.tobytes(),
+               phi_all.tobytes(), j_phi.tobytes(), mu_nodes.tobytes())
+        if response_cache is not None and response_cache.get("key") == key:
+            responses = response_cache["responses"]
+        else:
+            ds_diffuse = make_state(min(diffuse_streams, streams))
+            responses = [run(ds_diffuse, float(m), 1.0) for m in mu_nodes]
+            if response_cache is not None:
+                response_cache.clear()
+                response_cache.update(key=key, responses=responses)
         nb = len(mu_nodes)
         # g[i, k, j, m]: upwelling radiance at the top at (mu_i, phi_k) per unit fbeam of
         # pseudo-beam (mu_j, phi_m)

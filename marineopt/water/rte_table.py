@@ -33,9 +33,27 @@ live solves at random points inside cells (seeds 1-24, ``tests/test_rte_table.py
 draws three): median error 0.24 %, worst 3.0 %, where Lu/(E u) gave 0.47 % and 9.5 % and
 Lu/(E omega_0) 0.38 % and 16 %. Below the smallest u node q is held (Lu ∝ s), above the
 largest it is held too.
-A finite bottom is *not* in the table: the renderer keeps eq. (6)'s bottom term on top of the
-table's deep-water radiance (:func:`marineopt.water.transport.radiance_below_surface` with
-Ldf(0) replaced by the table's value).
+A Lambertian bottom is a second table (``rte_lu_bottom.npz``, :func:`load_bottom_table`,
+:func:`bottom_scene_nodes`), over the same nodes and the bottom's optical depth
+:math:`\tau_b = c z_b` (11 nodes, 0 and 0.05-25.6 doubling). The bottom's albedo
+:math:`\rho` needs no axis: the bottom reflects isotropically whatever light reaches it, so by
+linearity
+
+.. math:: L_u(\rho) = L_u^0 + \frac{\rho\,E_b^0\,L_b}{1 - \rho\,r_b}
+
+exactly, with :math:`L_u^0` the upwelling radiance over a black bottom (sun and sky, per view
+and azimuth), :math:`E_b^0` the downward irradiance reaching the black bottom, :math:`L_b` the
+upwelling radiance just below the surface per unit upward irradiance leaving the bottom
+(per view; no azimuth, no sun) and :math:`r_b` the fraction of that irradiance the water and
+the surface's internal reflection send back down to the bottom. The generator solves each
+(u, f_w, tau_b) node over a black bottom for every sun and the sky, and once over a white
+one (rho = 1) for :math:`L_b` and :math:`r_b`
+(:math:`E_b(1) = E_b^0/(1 - r_b)`, :math:`L_u(1) - L_u^0 = L_b E_b(1)`). Interpolation is
+linear in :math:`\tau_b` of :math:`-\ln(1 - L_u^0/L_u^\infty)` (the deep-water share the
+bottom hides; :math:`L_u^\infty` the deep table), of :math:`\ln E_b^0`, :math:`\ln L_b`
+(exact for exponential decay) and of :math:`r_b`, continued along the last cell beyond 25.6;
+:math:`\tau_b = 0` is the exact limit (no water: :math:`L_u^0 = 0`, :math:`E_b^0 = 1`,
+:math:`L_b = 1/\pi`, :math:`r_b` = the surface's internal reflectance of diffuse light).
 
 References
 ----------
@@ -52,6 +70,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import functools
+import os
 import sys
 import time
 from importlib import resources
@@ -62,12 +81,16 @@ import numpy as np
 
 from marineopt._typing import ArrayLike, FloatArray
 
-__all__ = ["RTETable", "TABLE_NAME", "generate", "interpolation_weights", "lerp_axis",
-           "load_table", "lookup", "scene_nodes", "solve_point", "table_axes",
+__all__ = ["BOTTOM_TABLE_NAME", "RTEBottomTable", "RTETable", "TABLE_NAME", "bottom_axes",
+           "bottom_scene_nodes", "generate", "generate_bottom", "interpolation_weights",
+           "lerp_axis", "load_bottom_table", "load_table", "lookup", "lookup_bottom",
+           "scene_nodes", "solve_bottom_point", "solve_point", "table_axes",
            "water_fraction_from_bb_over_b"]
 
 #: File name of the shipped table inside ``marineopt/water_tables/``.
 TABLE_NAME = "rte_lu_deep.npz"
+#: File name of the shipped bottom table (same directory).
+BOTTOM_TABLE_NAME = "rte_lu_bottom.npz"
 
 #: Backscattering fraction of pure water's phase function (symmetric about 90 deg). [unitless]
 BB_OVER_B_WATER = 0.5
@@ -125,8 +148,8 @@ class RTETable(NamedTuple):
     h_sky: FloatArray | None = None
 
 
-def _table_path() -> Path:
-    return Path(str(resources.files("marineopt") / "water_tables" / TABLE_NAME))
+def _table_path(name: str = TABLE_NAME) -> Path:
+    return Path(str(resources.files("marineopt") / "water_tables" / name))
 
 
 @functools.lru_cache(maxsize=2)
@@ -237,6 +260,209 @@ def lookup(table: RTETable, sun_zenith_deg: float, view_zenith_air_deg: ArrayLik
     ia, wa = interpolation_weights(table.relative_azimuth_deg, np.atleast_1d(relative_azimuth_deg))
     t = lerp_axis(lu_sun[..., 0], 0, iv, wv)
     return lerp_axis(t, 1, ia, wa)
+
+
+# --------------------------------------------------------------------------- the bottom table
+#: Cap of -ln(1 - Lu0/Lu_deep): beyond it the bottom hides less than 1e-6 of the deep water's
+#: radiance (float32 storage resolves about 1e-7). [unitless]
+_HIDDEN_CAP = float(-np.log(1e-6))
+
+
+def bottom_axes() -> dict[str, FloatArray]:
+    """The bottom table's extra axis: ``bottom_optical_depth`` = c z_b [unitless], 0 first
+    (the exact no-water limit, not solved), then 0.05 doubling to 25.6."""
+    return {"bottom_optical_depth": np.concatenate([[0.0], 0.05 * 2.0 ** np.arange(10)])}
+
+
+class RTEBottomTable(NamedTuple):
+    """The tabulated RTE solutions over a Lambertian bottom (module docstring); axes (sun,
+    view, azimuth, u, water_fraction) are those of the deep table, then the bottom's
+    optical depth."""
+
+    #: Optical depth of the bottom, c z_b, first node 0. [unitless]
+    bottom_optical_depth: FloatArray
+    #: Lu(0-) over a black bottom per unit transmitted solar irradiance,
+    #: (sun, view, azimuth, u, fw, tau_b). [sr⁻¹]
+    lu0_sun: FloatArray
+    #: The same for a uniform sky, (view, u, fw, tau_b). [sr⁻¹]
+    lu0_sky: FloatArray
+    #: Downward irradiance reaching the black bottom per unit transmitted solar irradiance,
+    #: (sun, u, fw, tau_b). [unitless]
+    ed_bottom_sun: FloatArray
+    #: The same for the uniform sky, (u, fw, tau_b). [unitless]
+    ed_bottom_sky: FloatArray
+    #: Lu(0-) per unit upward irradiance leaving a Lambertian bottom, (view, u, fw, tau_b).
+    #: [sr⁻¹]
+    lu_per_bottom_exitance: FloatArray
+    #: Share of the bottom's upward irradiance returned to it by the water and the surface,
+    #: (u, fw, tau_b). [unitless]
+    bottom_return: FloatArray
+    #: The provenance header lines.
+    provenance: str
+    #: Interpolated forms (computed on load): -ln(1 - Lu0/Lu_deep) of sun and sky, and the
+    #: logarithms of ed_bottom_sun, ed_bottom_sky and lu_per_bottom_exitance.
+    hidden_sun: FloatArray | None = None
+    hidden_sky: FloatArray | None = None
+    log_ed_sun: FloatArray | None = None
+    log_ed_sky: FloatArray | None = None
+    log_lb: FloatArray | None = None
+
+
+def diffuse_internal_reflectance(n_water: float) -> float:
+    r"""Irradiance reflectance of the flat surface seen from below for a Lambertian (uniform)
+    upwelling radiance, :math:`2\int_0^1 R(\mu)\,\mu\,d\mu`, with total internal reflection
+    beyond the critical angle (Gauss-Legendre on both sides of it, 64 nodes each). [unitless]"""
+    from marineopt.optics.fresnel import fresnel_dielectric
+
+    mu_c = float(np.sqrt(1.0 - 1.0 / n_water**2))
+    x, w = np.polynomial.legendre.leggauss(64)
+    t, wt = 0.5 * (x + 1.0), 0.5 * w
+    inside = mu_c + (1.0 - mu_c) * t**2  # the sqrt(mu - mu_c) behaviour of R is smooth in t
+    r_in = fresnel_dielectric(inside, n_water, 1.0).r
+    return float(mu_c**2 + 2.0 * np.sum(2.0 * (1.0 - mu_c) * t * wt * r_in * inside))
+
+
+@functools.lru_cache(maxsize=2)
+def load_bottom_table(path: str | None = None, deep_path: str | None = None) -> RTEBottomTable:
+    """Read the shipped bottom table (or the npz at ``path``) with the deep table it is
+    relative to; adds the exact tau_b = 0 node; arrays read-only."""
+    deep = load_table(deep_path)
+    with np.load(path or _table_path(BOTTOM_TABLE_NAME), allow_pickle=False) as z:
+        raw = {k: np.asarray(z[k], dtype=float) for k in RTEBottomTable._fields[1:7]}
+        tau = np.asarray(z["bottom_optical_depth"], dtype=float)
+        prov = str(z["provenance"])
+        for name in ("sun_zenith_deg", "view_zenith_air_deg", "relative_azimuth_deg", "u",
+                     "water_fraction"):
+            if not np.array_equal(z[name], getattr(deep, name)):
+                raise ValueError(f"bottom table's {name} nodes differ from the deep table's")
+    zero = lambda a: np.zeros(a.shape[:-1] + (1,))  # noqa: E731
+    one = lambda a, v: np.full(a.shape[:-1] + (1,), v)  # noqa: E731
+    raw["lu0_sun"] = np.concatenate([zero(raw["lu0_sun"]), raw["lu0_sun"]], -1)
+    raw["lu0_sky"] = np.concatenate([zero(raw["lu0_sky"]), raw["lu0_sky"]], -1)
+    for k in ("ed_bottom_sun", "ed_bottom_sky"):
+        raw[k] = np.concatenate([one(raw[k], 1.0), raw[k]], -1)
+    raw["lu_per_bottom_exitance"] = np.concatenate(
+        [one(raw["lu_per_bottom_exitance"], 1.0 / np.pi), raw["lu_per_bottom_exitance"]], -1)
+    raw["bottom_return"] = np.concatenate(
+        [one(raw["bottom_return"], diffuse_internal_reflectance(deep.n_water)),
+         raw["bottom_return"]], -1)
+    tau = np.concatenate([[0.0], tau])
+
+    def hidden(lu0, lu_deep):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            f = np.where(lu_deep > 0.0, lu0 / np.where(lu_deep > 0.0, lu_deep, 1.0), 1.0)
+            h = np.minimum(-np.log(np.clip(1.0 - f, 1e-300, None)), _HIDDEN_CAP)
+        return np.maximum.accumulate(h, axis=-1)  # monotone in tau_b (noise near the cap)
+
+    def log_decay(v):
+        """ln of a quantity that decays with tau_b; where the solver's difference has run out
+        of precision (<= 0, or not below the node before), the last cell's decay continues."""
+        with np.errstate(divide="ignore"):
+            g = np.log(np.where(v > 0.0, v, 0.0))
+        for k in range(2, len(tau)):
+            ok = np.isfinite(g[..., k]) & (g[..., k] < g[..., k - 1])
+            slope = (g[..., k - 1] - g[..., k - 2]) / (tau[k - 1] - tau[k - 2])
+            g[..., k] = np.where(ok, g[..., k], g[..., k - 1] + slope * (tau[k] - tau[k - 1]))
+        return g
+
+    tab = RTEBottomTable(
+        bottom_optical_depth=tau, **raw, provenance=prov,
+        hidden_sun=hidden(raw["lu0_sun"], deep.lu_sun[..., None]),
+        hidden_sky=hidden(raw["lu0_sky"], deep.lu_sky[..., None]),
+        log_ed_sun=log_decay(raw["ed_bottom_sun"]), log_ed_sky=log_decay(raw["ed_bottom_sky"]),
+        log_lb=log_decay(raw["lu_per_bottom_exitance"]))
+    for v in tab:
+        if isinstance(v, np.ndarray):
+            v.flags.writeable = False
+    return tab
+
+
+def _tau_weights(nodes: FloatArray, tau: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Lower node and weight along tau_b; beyond the last node the weight exceeds 1 (linear
+    continuation of the last cell)."""
+    t = np.maximum(np.asarray(tau, float), 0.0)
+    i = np.clip(np.searchsorted(nodes, t, side="right") - 1, 0, len(nodes) - 2)
+    return i, (t - nodes[i]) / (nodes[i + 1] - nodes[i])
+
+
+def _trilinear(h: np.ndarray, iu, wu, iw, ww, it, wt) -> np.ndarray:
+    """Interpolate the last three axes (u, fw, tau_b) of ``h`` per wavelength: (..., n_wl)."""
+    out = 0.0
+    for du, fu in ((0, 1.0 - wu), (1, wu)):
+        for dw, fwt in ((0, 1.0 - ww), (1, ww)):
+            for dt, ft in ((0, 1.0 - wt), (1, wt)):
+                out = out + fu * fwt * ft * h[..., iu + du, iw + dw, it + dt]
+    return out
+
+
+def bottom_scene_nodes(table: RTETable, bottom: RTEBottomTable, sun_zenith_deg: float,
+                       u: ArrayLike, water_fraction: ArrayLike,
+                       bottom_optical_depth: ArrayLike, bottom_albedo: float,
+                       ) -> tuple[FloatArray, FloatArray]:
+    r"""The tables reduced to one scene with a Lambertian bottom (cf. :func:`scene_nodes`).
+
+    Parameters
+    ----------
+    sun_zenith_deg : float
+        Sun zenith angle in the air, clamped to 0-87 deg. [deg]
+    u, water_fraction : array_like, shape (n_wl,)
+        bb/(a+bb) and b_w/b per wavelength. [unitless]
+    bottom_optical_depth : array_like, shape (n_wl,)
+        :math:`\tau_b = (a + b) z_b`, >= 0 (finite). [unitless]
+    bottom_albedo : float
+        Lambertian reflectance of the bottom, in [0, 1]. [unitless]
+
+    Returns
+    -------
+    lu_sun : ndarray, shape (view, azimuth, n_wl)
+        Lu(0-) per unit transmitted solar irradiance. [sr⁻¹]
+    lu_sky : ndarray, shape (view, n_wl)
+        Lu(0-) per unit transmitted uniform-sky irradiance. [sr⁻¹]
+
+    Notes
+    -----
+    :math:`L_u = L_u^0 + \rho E_b^0 L_b/(1 - \rho r_b)` (module docstring), with
+    :math:`L_u^0 = (1 - e^{-h}) L_u^\infty`; h, ln E_b^0 and ln L_b linear in tau_b (and
+    continued beyond the last node), bilinear in (ln u, f_w), linear in the sun's zenith.
+    """
+    u = np.asarray(u, float)
+    fw = np.asarray(water_fraction, float)
+    rho = float(bottom_albedo)
+    deep_sun, deep_sky = scene_nodes(table, sun_zenith_deg, u, fw)
+    with np.errstate(divide="ignore"):
+        iu, wu = interpolation_weights(np.log(table.u), np.log(np.maximum(u, 1e-300)))
+    iw, ww = interpolation_weights(table.water_fraction, fw)
+    it, wt = _tau_weights(bottom.bottom_optical_depth, bottom_optical_depth)
+    i_s, w_s = interpolation_weights(table.sun_zenith_deg, np.array([sun_zenith_deg]))
+    args = (iu, wu, iw, ww, it, wt)
+    held = (iu, wu, iw, ww, it, np.minimum(wt, 1.0))  # r_b: held beyond the last node
+    h_sun = np.clip(_trilinear(lerp_axis(bottom.hidden_sun, 0, i_s, w_s)[0], *args),
+                    0.0, _HIDDEN_CAP)
+    h_sky = np.clip(_trilinear(bottom.hidden_sky, *args), 0.0, _HIDDEN_CAP)
+    ed_sun = np.exp(_trilinear(lerp_axis(bottom.log_ed_sun, 0, i_s, w_s)[0], *args))
+    ed_sky = np.exp(_trilinear(bottom.log_ed_sky, *args))
+    lb = np.exp(_trilinear(bottom.log_lb, *args))  # (view, n_wl)
+    rb = _trilinear(bottom.bottom_return, *held)
+    gain = rho * lb / (1.0 - rho * rb)  # Lu per unit Ed at the black bottom
+    lu_sun = -np.expm1(-h_sun) * deep_sun + (gain * ed_sun)[:, None, :]
+    lu_sky = -np.expm1(-h_sky) * deep_sky + gain * ed_sky
+    return lu_sun, lu_sky
+
+
+def lookup_bottom(table: RTETable, bottom: RTEBottomTable, sun_zenith_deg: float,
+                  view_zenith_air_deg: ArrayLike, relative_azimuth_deg: ArrayLike, u: float,
+                  water_fraction: float, bottom_optical_depth: float, bottom_albedo: float,
+                  *, sky: bool = False) -> FloatArray:
+    """Interpolated Lu(0-) over the bottom per unit transmitted solar (``sky``: uniform-sky)
+    irradiance at views x azimuths [sr⁻¹] (for tests and the accuracy study)."""
+    lu_sun, lu_sky = bottom_scene_nodes(table, bottom, sun_zenith_deg, [u], [water_fraction],
+                                        [bottom_optical_depth], bottom_albedo)
+    iv, wv = interpolation_weights(table.view_zenith_air_deg, np.atleast_1d(view_zenith_air_deg))
+    az = np.atleast_1d(relative_azimuth_deg)
+    if sky:
+        return np.repeat(lerp_axis(lu_sky[:, 0], 0, iv, wv)[:, None], len(az), axis=1)
+    ia, wa = interpolation_weights(table.relative_azimuth_deg, az)
+    return lerp_axis(lerp_axis(lu_sun[..., 0], 0, iv, wv), 1, ia, wa)
 
 
 # --------------------------------------------------------------------------- generation
@@ -354,7 +580,136 @@ def generate(out: str | Path, *, command: str = "python -m marineopt.water.rte_t
     return out
 
 
-if __name__ == "__main__":  # pragma: no cover - the table's generator
-    target = sys.argv[1] if len(sys.argv) > 1 else str(_table_path())
-    path = generate(target, command="python -m marineopt.water.rte_table " + target)
-    print(load_table(str(path)).provenance)
+class BottomSolve(NamedTuple):
+    """One node of the bottom table, live (:func:`solve_bottom_point`)."""
+
+    #: Lu(0-) over a black bottom per unit transmitted solar irradiance, (suns, views, az).
+    lu0_sun: FloatArray
+    #: The same per unit transmitted uniform-sky irradiance, (views,).
+    lu0_sky: FloatArray
+    #: Ed at the black bottom per unit transmitted irradiance, sun (suns,) and sky. [unitless]
+    ed_bottom_sun: FloatArray
+    ed_bottom_sky: float
+    #: Lu(0-) per unit upward irradiance leaving the bottom, (views,). [sr⁻¹]
+    lu_per_bottom_exitance: FloatArray
+    #: Share of that irradiance returned to the bottom. [unitless]
+    bottom_return: float
+
+
+def solve_bottom_point(sun_zenith_deg: ArrayLike, view_zenith_air_deg: ArrayLike,
+                       relative_azimuth_deg: ArrayLike, u: float, water_fraction: float,
+                       bottom_optical_depth: float, *, n_water: float | None = None,
+                       phase=None) -> BottomSolve:
+    """Live solves of the bottom table's quantities at one (u, f_w, tau_b) (needs the solver):
+    every sun of ``sun_zenith_deg`` and the uniform sky over a black bottom, and the sky over
+    a white one (rho = 1) for the bottom's own terms (module docstring)."""
+    from marineopt.constants import N_WATER
+    from marineopt.optics.fresnel import fresnel_dielectric
+    from marineopt.water import rte
+
+    n = N_WATER if n_water is None else n_water
+    ph = _phase(water_fraction) if phase is None else phase
+    w0 = float(albedo_single_scattering(u, _bb_over_b(ph)))
+    tau = float(bottom_optical_depth)
+    common = dict(n_water=n, view_zenith_air_deg=view_zenith_air_deg,
+                  relative_azimuth_deg=relative_azimuth_deg, streams=STREAMS,
+                  diffuse_streams=DIFFUSE_STREAMS, bottom_optical_depth=tau)
+    cache: dict = {}  # the pseudo-beams' responses, shared by every sun and the sky
+    suns = np.atleast_1d(np.asarray(sun_zenith_deg, float))
+    lu0, edb = [], []
+    for sz in suns:
+        res = rte.solve_rte([0.0, tau], w0, ph, float(sz), bottom_albedo=0.0,
+                            response_cache=cache, **common)
+        mu_s = np.cos(np.radians(sz))
+        e0 = mu_s * float(fresnel_dielectric(mu_s, 1.0, n).t)
+        lu0.append(res.lu[:, 0, :] / e0)
+        edb.append(res.ed[1] / e0)
+    es = _sky_irradiance_transmitted(n)
+    sky = dict(irradiance_normal=0.0, sky_radiance=1.0, **common)
+    s0 = rte.solve_rte([0.0, tau], w0, ph, 0.0, bottom_albedo=0.0, response_cache=cache, **sky)
+    s1 = rte.solve_rte([0.0, tau], w0, ph, 0.0, bottom_albedo=1.0, **sky)
+    ed0, ed1 = s0.ed[1] / es, s1.ed[1] / es
+    # rho = 1: Ed_b(1) = Ed_b0 / (1 - r_b) and Lu(1) - Lu0 = L_b Ed_b(1)
+    lb = (s1.lu[:, 0, 0] - s0.lu[:, 0, 0]) / es / ed1
+    return BottomSolve(np.array(lu0), s0.lu[:, 0, 0] / es, np.array(edb), float(ed0), lb,
+                       float(1.0 - ed0 / ed1))
+
+
+def generate_bottom(out: str | Path, *,
+                    command: str = "python -m marineopt.water.rte_table bottom") -> Path:
+    """Solve every node of the bottom table (the deep table's axes times
+    :func:`bottom_axes` but its exact 0) and write the npz (atomically) to ``out``."""
+    import nanodisort
+
+    from marineopt.constants import N_WATER
+
+    ax = table_axes()
+    taus = bottom_axes()["bottom_optical_depth"][1:]
+    nsz, nv, na, nu, nf, nt = (len(ax["sun_zenith_deg"]), len(ax["view_zenith_air_deg"]),
+                               len(ax["relative_azimuth_deg"]), len(ax["u"]),
+                               len(ax["water_fraction"]), len(taus))
+    lu0_sun = np.empty((nsz, nv, na, nu, nf, nt), dtype=np.float32)
+    lu0_sky = np.empty((nv, nu, nf, nt))
+    ed_sun = np.empty((nsz, nu, nf, nt))
+    ed_sky = np.empty((nu, nf, nt))
+    lb = np.empty((nv, nu, nf, nt))
+    rb = np.empty((nu, nf, nt))
+    t0 = time.process_time()
+    for k, fw in enumerate(ax["water_fraction"]):
+        ph = _phase(float(fw))
+        for j, u in enumerate(ax["u"]):
+            for m, tau in enumerate(taus):
+                r = solve_bottom_point(ax["sun_zenith_deg"], ax["view_zenith_air_deg"],
+                                       ax["relative_azimuth_deg"], float(u), float(fw),
+                                       float(tau), phase=ph)
+                lu0_sun[:, :, :, j, k, m] = r.lu0_sun
+                lu0_sky[:, j, k, m] = r.lu0_sky
+                ed_sun[:, j, k, m] = r.ed_bottom_sun
+                ed_sky[j, k, m] = r.ed_bottom_sky
+                lb[:, j, k, m] = r.lu_per_bottom_exitance
+                rb[j, k, m] = r.bottom_return
+        print(f"water fraction {fw:g} done, {time.process_time() - t0:.1f} s CPU", flush=True)
+    cpu = time.process_time() - t0
+    from importlib.metadata import version as _v
+
+    header = "\n".join([
+        "# title: Lu(0-) over a Lambertian bottom (black-bottom radiance, bottom irradiance, "
+        "bottom's own terms), flat surface",
+        "# solver: CDISORT 2.1.3 via nanodisort (marineopt.water.rte.solve_rte), "
+        f"nanodisort {getattr(nanodisort, '__version__', None) or _v('nanodisort')}",
+        f"# streams: {STREAMS} (sun), {DIFFUSE_STREAMS} (surface pseudo-beams), "
+        "Buras-Emde intensity correction, delta-M",
+        f"# n_water: {N_WATER:.6f}; phase: as {TABLE_NAME} (same axes); bottom_optical_depth "
+        "= c z_b; Lu(rho) = Lu0 + rho Ed_b0 L_b / (1 - rho r_b)",
+        "# units: lu0_* sr-1 and ed_bottom_* per W m-2 nm-1 of transmitted irradiance; "
+        "lu_per_bottom_exitance sr-1 per W m-2 nm-1 leaving the bottom; bottom_return unitless",
+        f"# date: {_dt.datetime.now(_dt.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}",
+        f"# command: {command}",
+        f"# cpu_seconds: {cpu:.1f}",
+    ])
+    out = Path(out)
+    tmp = out.with_name(out.name + ".tmp.npz")
+    np.savez_compressed(tmp, **ax, bottom_optical_depth=taus, lu0_sun=lu0_sun,
+                        lu0_sky=lu0_sky, ed_bottom_sun=ed_sun, ed_bottom_sky=ed_sky,
+                        lu_per_bottom_exitance=lb, bottom_return=rb, provenance=header)
+    tmp.replace(out)
+    return out
+
+
+if __name__ == "__main__":  # pragma: no cover - the tables' generator
+    args = sys.argv[1:]
+    if "OPENBLAS_NUM_THREADS" not in os.environ:
+        # one BLAS thread: the surface's small linear solves only contend for the cores of a
+        # shared machine with more (measured: 0.27 s per solve instead of 0.007 s)
+        env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+        os.execve(sys.executable, [sys.executable, "-m", "marineopt.water.rte_table", *args],
+                  env)
+    if args[:1] == ["bottom"]:  # python -m marineopt.water.rte_table bottom [PATH]
+        target = args[1] if len(args) > 1 else str(_table_path(BOTTOM_TABLE_NAME))
+        path = generate_bottom(target, command="python -m marineopt.water.rte_table bottom "
+                               + target)
+        print(load_bottom_table(str(path)).provenance)
+    else:  # python -m marineopt.water.rte_table [PATH]: the deep table
+        target = args[0] if args else str(_table_path())
+        path = generate(target, command="python -m marineopt.water.rte_table " + target)
+        print(load_table(str(path)).provenance)
