@@ -427,7 +427,8 @@ def record(rows, args, variant, note, version, total_s) -> None:
         "## marineopt's water against a Monte Carlo reference (Mitsuba 3 `volpath`; "
         "`benchmarks/bench_mitsuba_water.py`, issue 13)",
         "",
-        f"Date {date}; marineopt at {bm._code_version()}; Mitsuba {version}, variant "
+        f"Date {date}; marineopt at {getattr(args, 'code_version', None) or bm._code_version()}"
+        f"; Mitsuba {version}, variant "
         f"`{variant}` ({note}); {args.width} x {args.height} pixels; total run "
         f"{total_s:.0f} s on a shared 2-core machine (other jobs running: seconds are "
         "wall-clock and only comparable within one run).",
@@ -573,6 +574,7 @@ def main(argv=None) -> int:
         print(f"set-up: {SPECTRAL_VARIANT} not usable ({exc}); per-band RGB instead", flush=True)
         variant, note = bm.choose_variant("auto", allow_apt=not args.no_apt)
     spectral = "spectral" in variant
+    args.code_version = bm._code_version()  # the code measured (at the start of the run)
     jit_cache = tempfile.mkdtemp(prefix="drjit-cache-bench-water-")
     os.environ["DRJIT_CACHE_DIR"] = jit_cache
     try:

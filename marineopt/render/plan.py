@@ -376,10 +376,15 @@ def _transport_reason(scene, plan: _Decisions) -> str:
             why += (f"; the bottom at {w.depth_m:g} m is not visible (the bottom effect is "
                     "off): the deep-water table")
         return why
-    return ("the default (water.transport = \"paper\"): the paper's eq. (6)-(7) closed form; "
-            "against the RTE table (\"rte\") it measured p99 CIEDE2000 below 1 on the ocean, "
-            "tropical and coastal presets at the same cost (benchmarks/accuracy_cost.py, knob "
-            "in_water_model; the measurement is in marineopt.render.scene.Water)")
+    why = ("the default (water.transport = \"paper\"): the paper's eq. (6)-(7) closed form; "
+           "against the RTE tables (\"rte\") it measured p99 CIEDE2000 0.12 on the ocean and "
+           "0.91 on the coastal preset, 5-12 % cheaper (benchmarks/accuracy_cost.py, knob "
+           "in_water_model; the measurement is in marineopt.render.scene.Water)")
+    if math.isfinite(w.depth_m) and plan.enabled("bottom"):
+        why += (f"; the bottom at {w.depth_m:g} m is visible, where eq. (6) measured 2.35 on "
+                "the tropical preset's 4 m sand: transport = \"rte\" reads the bottom table "
+                "at about the same cost")
+    return why
 
 
 def _decide_waves(scene, plan: _Decisions) -> None:

@@ -208,14 +208,17 @@ class Water:
 
     ``transport`` is the in-water model (an accuracy knob, :data:`TRANSPORT_MODELS`):
     ``"paper"`` is the paper's eq. (6)-(7) closed form, ``"rte"`` reads the shipped table of
-    the radiative transfer equation's solutions (:mod:`marineopt.water.rte_table`; deep water
-    in the table, eq. (6)'s bottom term kept on top). The default stays "paper": the
-    knob ``in_water_model`` of ``benchmarks/accuracy_cost.py`` measured (2026-12-17, 96 x 54)
-    a p99 CIEDE2000 of paper against rte of 0.13 (ocean), 0.001 (tropical: the shared
-    bottom term dominates) and 0.96 (coastal), 0.93 for the ocean seen 60 deg down, at the
-    same cost per frame: below a just-noticeable difference in every preset, although eq. (7)'s
-    deep-water radiance is 2-33 % above the RTE's (rte/paper 0.75-0.98 over the presets'
-    Jerlov types at 380-780 nm; IB 0.75-0.81).
+    the radiative transfer equation's solutions (:mod:`marineopt.water.rte_table`: deep
+    water, or over a visible Lambertian bottom its second table, the albedo exact). The
+    knob ``in_water_model`` of ``benchmarks/accuracy_cost.py`` measured (2026-12-17 02:04,
+    480 x 270, 5 runs, load 7.6) a p99 CIEDE2000 of paper against rte of 0.12 (ocean), 2.35
+    (tropical, 4 m sand bottom: median 1.44; eq. (6) lights the bottom with Ed e^(-Kd z) and
+    leaves out the light the surface reflects back down) and 0.91 (coastal), with paper
+    0.01-0.03 s (5-12 %) cheaper per frame. Deep or turbid, paper stays below a
+    just-noticeable difference although eq. (7)'s deep-water radiance is 2-33 % above the
+    RTE's (rte/paper 0.75-0.98 over the presets' Jerlov types at 380-780 nm; IB 0.75-0.81);
+    over a visible bottom in clear water rte is the accurate choice at about the same
+    cost. The default stays "paper" (the paper's own model) for now.
 
     ``pure_water_scattering`` (default true) adds the scattering of water itself, Morel's
     (1988) b_w to b and b_w/2 to bb (:func:`marineopt.water.iops.water_iops`). The paper's
