@@ -54,6 +54,12 @@ bottom hides; :math:`L_u^\infty` the deep table), of :math:`\ln E_b^0`, :math:`\
 (exact for exponential decay) and of :math:`r_b`, continued along the last cell beyond 25.6;
 :math:`\tau_b = 0` is the exact limit (no water: :math:`L_u^0 = 0`, :math:`E_b^0 = 1`,
 :math:`L_b = 1/\pi`, :math:`r_b` = the surface's internal reflectance of diffuse light).
+Where the solver's difference :math:`L_u(1) - L_u^0` runs out of precision (tau_b = 25.6, a
+term below 1e-9 of Lu), the last cell's decay continues. Generated in 306 CPU s (one BLAS
+thread; 17 min wall on the shared machine), 1.9 MB. Measured against 24 live solves at
+random points inside cells (seeds 1-24 of ``tests/test_rte_table.py``'s draw, albedo
+0.1-0.9, which draws two): median error 0.48 %, worst 4.7 % (the deep table's own
+interpolation included). The check of the albedo at a node is exact to 2e-5.
 
 References
 ----------
