@@ -57,6 +57,11 @@ SCENES.update({
     "night-sun": purpose(sky={"model": "constant", "luminance_cd_m2": 1000.0,
                               "sun_elevation_deg": -5.0, "sun_azimuth_deg": 180.0}),
     "deep-bottom": purpose(water={"depth_m": 1000.0, "bottom_albedo": 0.5, "type": "IB"}),
+    # the RTE's bottom table (issue 13): a bottom the planner skips must stay invisible
+    "deep-bottom-rte": purpose(water={"depth_m": 1000.0, "bottom_albedo": 0.5, "type": "IB",
+                                      "transport": "rte"}),
+    "mid-bottom-rte": purpose(water={"depth_m": 25.0, "bottom_albedo": 0.3, "type": "II",
+                                     "transport": "rte"}),
     "light-breeze": purpose(wind={"speed_m_s": 2.0}),
     "close-steep": _close_steep(),
 })

@@ -346,3 +346,21 @@ def test_bottom_table_against_live_solves_off_nodes(table, bottom, seed):
     e_term = b["log_ed"] + b["log_lb"] + rho * b["r_b"] / (1.0 - rho * live.bottom_return)
     tol = f * e_lu0 + (1 - f) * e_term
     assert abs(got / (lu0 + term) - 1.0) <= tol, (pt, rho, got, lu0 + term, tol)
+
+
+def test_rte_without_a_sun_under_a_constant_sky(rng):
+    # A constant sky and no sun (the Mitsuba comparison's lighting): the tables' sky term
+    # alone, at every azimuth node (was an IndexError), the same at every azimuth.
+    from marineopt.render.shade import build_lighting, water_radiance
+    from marineopt.spectral import wavelength_grid
+
+    sky = {"model": "constant", "luminance_cd_m2": 1000.0, "sun_elevation_deg": None,
+           "sun_azimuth_deg": None}
+    for water in ({"type": "IB"}, {"type": "I", "depth_m": 4.0, "bottom_albedo": 0.4}):
+        lt = build_lighting(parse_scene({"sky": sky, "water": {**water, "transport": "rte"}}),
+                            wavelength_grid(8))
+        mu = rng.uniform(0.5, 1.0, 50)
+        a = water_radiance(lt, mu, cos_phi=np.ones(50))
+        b = water_radiance(lt, mu, cos_phi=-np.ones(50))
+        assert np.all(np.isfinite(a)) and np.all(a > 0.0)
+        np.testing.assert_allclose(a, b, rtol=1e-12)

@@ -521,8 +521,9 @@ def rte_water(sun_zenith_deg: float | None, ed0_sun: FloatArray, ed0_sky: FloatA
     fw = rte_table.water_fraction_from_bb_over_b(bb_b, tab)
     sz = 0.0 if sun_zenith_deg is None else float(sun_zenith_deg)
 
-    def combine(lu_sun, lu_sky):
-        lu = lu_sky[:, None, :] * np.asarray(ed0_sky, float)[None, None, :]
+    def combine(lu_sun, lu_sky):  # -> (view, azimuth, n_wl), also without a sun
+        lu = np.repeat(lu_sky[:, None, :] * np.asarray(ed0_sky, float)[None, None, :],
+                       lu_sun.shape[1], axis=1)
         if sun_zenith_deg is not None:
             lu = lu + lu_sun * np.asarray(ed0_sun, float)[None, None, :]
         lu.flags.writeable = False
