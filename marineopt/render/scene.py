@@ -212,8 +212,8 @@ class Water:
     water, or over a visible Lambertian bottom its second table, the albedo exact). The
     knob ``in_water_model`` of ``benchmarks/accuracy_cost.py`` measured (2026-12-17 02:04,
     480 x 270, 5 runs, load 7.6) a p99 CIEDE2000 of paper against rte of 0.12 (ocean), 2.35
-    (tropical, 4 m sand bottom: median 1.44; eq. (6) lights the bottom with Ed e^(-Kd z) and
-    leaves out the light the surface reflects back down) and 0.91 (coastal), with paper
+    (tropical, 4 m sand bottom: median 1.44; eq. (6) over a bottom is 20 % off the RTE in
+    median, ``validation/rte_paper.py``) and 0.91 (coastal), with paper
     0.01-0.03 s (5-12 %) cheaper per frame. Deep or turbid, paper stays below a
     just-noticeable difference although eq. (7)'s deep-water radiance is 2-33 % above the
     RTE's (rte/paper 0.75-0.98 over the presets' Jerlov types at 380-780 nm; IB 0.75-0.81);
