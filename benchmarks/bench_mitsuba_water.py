@@ -123,13 +123,13 @@ def available_transports(name: str, width: int, height: int) -> dict[str, str]:
 
 
 def water_coefficients(scene, wavelength_nm):
-    """(a, b) [m^-1] of the scene's water on ``wavelength_nm``, as marineopt renders them."""
-    from marineopt.water.iops import water_iops
+    """(a, b) [m^-1] of the scene's water on ``wavelength_nm``, as marineopt renders them:
+    the renderer's own IOPs (with the scene's ``pure_water_scattering`` and salinity; the
+    bench's earlier copy left pure water's scattering out, half of b in type I water)."""
+    from marineopt.render.shade import _water_iops
 
-    w = scene.water
-    kw = {"water_type": w.type} if w.type is not None else {"turbidity": w.turbidity}
-    iops = water_iops(np.asarray(wavelength_nm, float), extrapolate=True, **kw)
-    return np.asarray(iops.a, float), np.asarray(iops.b, float)
+    a, b, *_ = _water_iops(scene.water, np.asarray(wavelength_nm, float))
+    return np.asarray(a, float), np.asarray(b, float)
 
 
 def pure_water_scattering_morel1988(wavelength_nm) -> np.ndarray:

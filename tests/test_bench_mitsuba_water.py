@@ -58,7 +58,9 @@ def test_medium_is_the_waters_a_and_b_at_the_bands(preset, spectral):
         # the grid covers Mitsuba's whole spectral range: an irregular spectrum is 0
         # outside its nodes, which would make the water transparent there
         assert wl[0] <= 360.0 and wl[-1] >= 830.0
-    iops = water_iops(wl, water_type=scene.water.type, extrapolate=True)
+    iops = water_iops(wl, water_type=scene.water.type, extrapolate=True,
+                      pure_water_scattering=scene.water.pure_water_scattering,
+                      salinity_psu=scene.water.salinity_psu)  # what the renderer uses
     sigma_t, albedo = _values(d["sigma_t"]), _values(d["albedo"])
     # printed with 8 significant digits
     np.testing.assert_allclose(sigma_t, iops.a + iops.b, rtol=1e-7)
@@ -135,11 +137,17 @@ def test_tabphase_of_the_mixture_weights_by_b():
 
 
 def test_phase_table_of_a_scene_is_normalised():
-    v, (b_w, b_p) = bw.phase_table(bw.comparison_scene("tropical", 32, 18))
+    scene = bw.comparison_scene("tropical", 32, 18)
+    v, (b_w, b_p) = bw.phase_table(scene)
     assert ms.tabphase_integral(v) == pytest.approx(1.0, abs=1e-12)
-    # Jerlov I: the scene's b is below pure water's at 550 nm: all molecular
-    assert b_p == 0.0 and b_w > 0.0
-    assert ms.tabphase_backscatter_fraction(v) == pytest.approx(0.5, abs=1e-6)
+    # Jerlov I with pure water's own scattering added (the scene default): b = b_SM + b_w, so
+    # the split is Morel's b_w and the type's own b as particles; the mixture's backscattered
+    # fraction lies between Petzold's particles' and water's 1/2
+    _, b = bw.water_coefficients(scene, [bw.PHASE_WAVELENGTH_NM])
+    assert b_w > 0.0 and b_p > 0.0 and b_w + b_p == pytest.approx(float(b[0]), rel=1e-12)
+    # Petzold particles' bb/b: Table 2 of Mobley et al. 1993 by the trapezoidal rule, 90-180 deg
+    bb_b = (0.5 * b_w + 0.0181 * b_p) / (b_w + b_p)
+    assert ms.tabphase_backscatter_fraction(v) == pytest.approx(bb_b, abs=2e-3)
 
 
 def test_spp_for_error_on_a_power_law():
@@ -199,3 +207,17 @@ def test_transports_are_detected_not_assumed():
 def test_sea_mask_has_sky_above_sea_below():
     m = bw.sea_mask(bw.comparison_scene("ocean", 32, 18))
     assert not m[0].any() and m[-1].all()
+
+
+def test_mitsuba_medium_has_the_renderers_water():
+    # The Monte Carlo medium must scatter like the water marineopt renders: its a and b are
+    # the renderer's (with pure water's own scattering, the scene default), not a copy.
+    from marineopt.render.shade import build_lighting
+
+    for name in ("ocean", "tropical"):
+        sc = bw.comparison_scene(name, 32, 18)
+        wl = np.array([450.0, 550.0, 650.0])
+        lt = build_lighting(sc, wl)
+        a, b = bw.water_coefficients(sc, wl)
+        np.testing.assert_allclose(a, lt.a, rtol=1e-12)
+        np.testing.assert_allclose(b, lt.b, rtol=1e-12)
