@@ -40,6 +40,7 @@ Usage::
     .venv/bin/python benchmarks/accuracy_cost.py --plot /tmp/a.png  # + the plot there
     .venv/bin/python benchmarks/accuracy_cost.py --record   # RESULTS.md, the plot, README lines
     .venv/bin/python benchmarks/accuracy_cost.py --only quality     # one knob
+    .venv/bin/python benchmarks/accuracy_cost.py --record --only in_water_model  # its table
 
 Without ``--record`` nothing tracked is written (``make bench`` does not record).
 """
@@ -112,6 +113,9 @@ class Row(NamedTuple):
     error: float
     time: Timing
     note: str = ""
+    #: The scene (preset) a row measures, for knobs measured on several scenes in one table:
+    #: the front is taken within each scene (rows of different scenes do not compete).
+    scene: str = ""
 
     @property
     def seconds(self) -> float:
@@ -155,7 +159,16 @@ FRONT, TIED, DOMINATED = "yes", "tied", "dominated"
 def front_status(rows: list[Row]) -> list[tuple[str, Row | None]]:
     """Each row's place with the timing spread: (FRONT | TIED | DOMINATED, the row that
     ties or dominates it). The rule (module docstring): B is on the front only when it is
-    faster than every row at least as accurate by more than their combined IQR."""
+    faster than every row *of the same scene* (:attr:`Row.scene`) at least as accurate by
+    more than their combined IQR."""
+    status = {}
+    for scene in dict.fromkeys(r.scene for r in rows):
+        sub = [r for r in rows if r.scene == scene]
+        status.update(zip(map(id, sub), _front_status_one_scene(sub)))
+    return [status[id(r)] for r in rows]
+
+
+def _front_status_one_scene(rows: list[Row]) -> list[tuple[str, Row | None]]:
     out = []
     for b in rows:
         better = [a for a in rows if a is not b and (a.error < b.error or (
@@ -174,7 +187,7 @@ def front_status(rows: list[Row]) -> list[tuple[str, Row | None]]:
 
 
 def pareto(rows: list[Row]) -> list[Row]:
-    """The rows on the front (:func:`front_status`), fastest first."""
+    """The rows on the front (:func:`front_status`), fastest first (rows of one scene)."""
     front = [r for r, (st, _) in zip(rows, front_status(rows)) if st == FRONT]
     return sorted(front, key=lambda r: (r.seconds, r.error))
 
@@ -376,8 +389,10 @@ def knob_fresnel_render() -> list[Row]:
         (t_full, ref), (t_s, sch) = res["full"], res["Schlick"]
         p99, med = delta_e_p99(sch.xyz, ref.xyz)
         rows.append(Row("Fresnel in the render", f"Schlick, {p}", p99, t_s,
-                        f"median dE {med:.2f}; time not meaningful (wrapper computes both)"))
-        rows.append(Row("Fresnel in the render", f"full, {p}", 0.0, t_full, "reference"))
+                        f"median dE {med:.2f}; time not meaningful (wrapper computes both)",
+                        scene=p))
+        rows.append(Row("Fresnel in the render", f"full, {p}", 0.0, t_full, "reference",
+                        scene=p))
     return rows
 
 
@@ -623,9 +638,10 @@ def knob_in_water_model() -> list[Row]:
         res = _render_timed(scenes, REPEATS)
         (t_rte, ref), (t_pap, got) = res["rte"], res["paper"]
         p99, med = delta_e_p99(got.xyz, ref.xyz)
-        rows.append(Row("in-water model", f"rte ({p})", 0.0, t_rte, "reference: the RTE table"))
+        rows.append(Row("in-water model", f"rte ({p})", 0.0, t_rte, "reference: the RTE table",
+                        scene=p))
         rows.append(Row("in-water model", f"paper ({p})", p99, t_pap,
-                        f"median dE {med:.2f} vs the rte render"))
+                        f"median dE {med:.2f} vs the rte render", scene=p))
     return rows
 
 
@@ -898,9 +914,10 @@ def plot(rows: list[Row], path: Path) -> None:
                 ax.xaxis.set_minor_formatter(NullFormatter())
         else:  # a narrow range of times reads better on a linear axis
             ax.ticklabel_format(axis="x", style="plain", useOffset=False)
-        front = pareto(sub)
-        ax.step([r.seconds for r in front], [max(r.error, floor) for r in front], where="post",
-                color="C3", lw=1.0, ls="--")
+        for scene in dict.fromkeys(r.scene for r in sub):  # one front per scene
+            front = pareto([r for r in sub if r.scene == scene])
+            ax.step([r.seconds for r in front], [max(r.error, floor) for r in front],
+                    where="post", color="C3", lw=1.0, ls="--")
         labels = []
         for r, e, s in zip(sub, err, sec):
             q = _mark(marks, r)
@@ -977,6 +994,46 @@ def record(rows: list[Row], loads: tuple[str, str], skipped: list[str], seconds_
     record_section("accuracy_cost", "\n".join(lines))
 
 
+def replace_group_tables(text: str, rows: list[Row], note: str) -> str:
+    """``text`` (the study's RESULTS.md section) with the tables of the knob groups in
+    ``rows`` replaced by theirs, each followed by ``note`` (``--record --only``).
+
+    A group's block is its ``**group** —`` line to the blank line that ends its table; a
+    group the section does not have yet is added before the section's end marker.
+    """
+    lines = text.split("\n")
+    for group in dict.fromkeys(r.knob for r in rows):
+        new = tables_markdown([r for r in rows if r.knob == group])
+        new = new[:-1] + ["", note, ""]
+        start = next((i for i, ln in enumerate(lines) if ln.startswith(f"**{group}** —")), None)
+        if start is None:
+            start = stop = lines.index(END)
+        else:
+            stop = start + 2  # the table's header line
+            while stop < len(lines) and lines[stop].startswith("|"):
+                stop += 1
+            # a note of an earlier --only run stays replaced, not stacked
+            if stop + 1 < len(lines) and lines[stop + 1].startswith("*Re-measured alone"):
+                stop += 2
+            stop += 1  # the blank line after the table
+        lines[start:stop] = new
+    return "\n".join(lines)
+
+
+def record_only(rows: list[Row], names: list[str], now: str) -> None:
+    """Re-record the tables of the knobs ``names`` alone in RESULTS.md's study section; the
+    rest of the section (header, other knobs, plot) stays the whole study's."""
+    text = RESULTS.read_text(encoding="utf-8")
+    if BEGIN not in text or END not in text:
+        raise SystemExit("--record --only needs a recorded whole study in RESULTS.md")
+    section = text[text.index(BEGIN):text.index(END) + len(END)]
+    loads = " ".join(f"{x:.2f}" for x in os.getloadavg())
+    note = (f"*Re-measured alone on {now} (`accuracy_cost.py --record --only "
+            f"{' '.join(names)}`, load average {loads} after it); the header above, the other "
+            "tables and `accuracy_cost.png` are the whole study's.*")
+    record_section("accuracy_cost", replace_group_tables(section, rows, note))
+
+
 def readme_block(rows: list[Row], now: str) -> str | None:
     """The README's table of what each preset buys, from this run's whole frames."""
     from marineopt.render.plan import QUALITY_SETTINGS
@@ -1016,10 +1073,12 @@ def main(argv=None) -> int:
     ap.add_argument("--plot", type=Path, metavar="PATH",
                     help="also draw the plot into PATH (an untracked file of your choice)")
     ap.add_argument("--only", nargs="+", choices=list(KNOBS),
-                    help="measure only these knobs (prints them)")
+                    help="measure only these knobs (prints them; with --record, replaces "
+                         "only their tables in RESULTS.md)")
     args = ap.parse_args(argv)
-    if args.only and args.record:
-        ap.error("--record needs the whole study (RESULTS.md and the plot show every knob)")
+    if args.only and args.record and "quality" in args.only:
+        ap.error("--record --only quality: the whole frames choose the presets and write the "
+                 "README's table; record the whole study")
     load0 = " ".join(f"{x:.2f}" for x in os.getloadavg())
     t0, cpu0 = time.perf_counter(), cpu_seconds()
     rows: list[Row] = []
@@ -1050,7 +1109,9 @@ def main(argv=None) -> int:
     if args.plot:
         plot(rows, args.plot)
         print(f"wrote {args.plot}")
-    if args.record:
+    if args.record and args.only:
+        record_only(rows, args.only, _now())
+    elif args.record:
         now = _now()
         plot(rows, PLOT)
         print(f"wrote {PLOT}")

@@ -131,13 +131,13 @@ def available_transports(name: str, width: int, height: int) -> dict[str, str]:
 
 
 def water_coefficients(scene, wavelength_nm):
-    """(a, b) [m^-1] of the scene's water on ``wavelength_nm``, as marineopt renders them."""
-    from marineopt.water.iops import water_iops
+    """(a, b) [m^-1] of the scene's water on ``wavelength_nm``, as marineopt renders them:
+    the renderer's own IOPs (with the scene's ``pure_water_scattering`` and salinity; the
+    bench's earlier copy left pure water's scattering out, half of b in type I water)."""
+    from marineopt.render.shade import _water_iops
 
-    w = scene.water
-    kw = {"water_type": w.type} if w.type is not None else {"turbidity": w.turbidity}
-    iops = water_iops(np.asarray(wavelength_nm, float), extrapolate=True, **kw)
-    return np.asarray(iops.a, float), np.asarray(iops.b, float)
+    a, b, *_ = _water_iops(scene.water, np.asarray(wavelength_nm, float))
+    return np.asarray(a, float), np.asarray(b, float)
 
 
 def pure_water_scattering_morel1988(wavelength_nm) -> np.ndarray:
@@ -348,8 +348,11 @@ def run_preset(mi, name, args, spectral: bool) -> dict:
     water = (f"{wd.type if wd.type is not None else f't = {wd.turbidity:g}'}, "
              + ("deep" if math.isinf(wd.depth_m) else
                 f"{wd.depth_m:g} m, bottom albedo {wd.bottom_albedo:g}"))
-    return dict(name=name, water=water, mask=mask, ref=ref, ref_a=ref_a, ref_b=ref_b,
-                one_spp=one_spp, noise=noise, noise_blocks=noise_blocks, block=k,
+    from marineopt.render.shade import water_refractive_index
+
+    n_water = float(water_refractive_index(wd, base.temperatures.water_c))
+    return dict(name=name, water=water, n_water=n_water, mask=mask, ref=ref, ref_a=ref_a,
+                ref_b=ref_b, one_spp=one_spp, noise=noise, noise_blocks=noise_blocks, block=k,
                 ref_s=ta + tb, jit_s=jit_s, load_s=mr.load_s, medium_how=mr.medium_how,
                 b_split=mr.b_split, backscatter=ms.tabphase_backscatter_fraction(mr.phase),
                 models=models, ladder=ladder, avail=avail, triangles=mr.triangles)
@@ -425,18 +428,23 @@ def record(rows, args, variant, note, version, total_s) -> None:
 
     date = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     r0 = rows[0]
+    n_text = ", ".join(f"{r['name']} {r['n_water']:.4f}" for r in rows if "n_water" in r)
+    n_text = n_text or "as marineopt renders it"
     lines = [
         BEGIN,
         "## marineopt's water against a Monte Carlo reference (Mitsuba 3 `volpath`; "
         "`benchmarks/bench_mitsuba_water.py`, issue 13)",
         "",
-        f"Date {date}; marineopt at {bm._code_version()}; Mitsuba {version}, variant "
+        f"Date {date}; marineopt at {getattr(args, 'code_version', None) or bm._code_version()}"
+        f"; Mitsuba {version}, variant "
         f"`{variant}` ({note}); {args.width} x {args.height} pixels; total run "
         f"{total_s:.0f} s on a shared 2-core machine (other jobs running: seconds are "
         "wall-clock and only comparable within one run).",
         "",
         "Scene per preset: its exported FFT surface (PLY, tiled out to "
-        f"{args.reach_m:g} m, flat beyond), a smooth dielectric n = 4/3 over a homogeneous "
+        f"{args.reach_m:g} m, flat beyond), a smooth dielectric of the scene water's n "
+        f"({n_text}) "
+        "over a homogeneous "
         "scattering medium with the water's own a and b (`water_iops`, as marineopt renders: "
         f"sigma_t = a + b, albedo = b/(a + b); medium {r0['medium_how']}), `tabphase` "
         "(2049 nodes in cos) of the Petzold average-particle phase function (Mobley et al. "
@@ -447,7 +455,10 @@ def record(rows, args, variant, note, version, total_s) -> None:
         f"max_depth {MAX_DEPTH}. marineopt: the preset at quality balanced, glint and foam "
         "off, reflection occlusion on, `[sky] model = \"constant\"`. The physics differ on "
         "purpose: marineopt's `paper` model replaces in-water scattering by the eq. (6)-(7) "
-        "closed form; Mitsuba traces it with the physical phase function.",
+        "closed form, its `rte` model by the shipped tables of CDISORT solutions "
+        "(`marineopt.water.rte_table`: flat surface, uniform sky, the same Petzold + Morel "
+        "phase function mixed per wavelength; over a bottom, the bottom table) read along "
+        "each pixel's refracted ray; Mitsuba traces the scattering with the phase function.",
         "",
         "CIEDE2000 (colour-science) of XYZ relative to the sky (sky Y = 1, D65 white) over "
         "the sea pixels (centre ray below the horizon). Reference = mean of two Mitsuba "
@@ -571,6 +582,7 @@ def main(argv=None) -> int:
         print(f"set-up: {SPECTRAL_VARIANT} not usable ({exc}); per-band RGB instead", flush=True)
         variant, note = bm.choose_variant("auto", allow_apt=not args.no_apt)
     spectral = "spectral" in variant
+    args.code_version = bm._code_version()  # the code measured (at the start of the run)
     jit_cache = tempfile.mkdtemp(prefix="drjit-cache-bench-water-")
     os.environ["DRJIT_CACHE_DIR"] = jit_cache
     try:

@@ -198,11 +198,15 @@ def test_textured_path_reproduces_the_uniform_bottom(transport):
     sl = FilteredSlopes(rng.normal(0, 0.1, m), rng.normal(0, 0.1, m), z + 0.01, z + 0.01, z, z)
     pos = np.stack([rng.uniform(0, 50, m), rng.uniform(0, 50, m), z], -1)
     kw = dict(glint_on=False, foam_on=False, bottom_on=True)
+    # rte: the seabed scales eq. (6)'s bottom term by the RTE bottom table's, a factor read
+    # linearly on its 1025 mu nodes (the direct path reads the table at each ray's mu): a
+    # few rays near grazing differ by ~5e-4, hence the looser tolerance there
+    rtol = 2e-4 if transport == "paper" else 1e-3
     for xyz in (False, True):
         want = shade_sea(light, d, sl, xyz=xyz, **kw)
         got = shade_sea(light, d, sl, xyz=xyz, seabed=bed, position=pos,
                         footprint_m=np.full(m, 0.01), pixel_angle_rad=1e-3, **kw)
-        np.testing.assert_allclose(got, want, rtol=2e-4)
+        np.testing.assert_allclose(got, want, rtol=rtol)
 
 
 def test_tropical_render_shows_ripples_and_caustics():

@@ -545,6 +545,10 @@ class Seabed:
     e_sky: FloatArray
     n_water: float
     subgrid_slope_variance: float
+    #: ``transport = "rte"``: the RTE bottom table's bottom term over eq. (6)'s for the
+    #: area-mean albedo at the mean depth, on the tables' mu nodes (mu, n_wl); None for
+    #: the paper's model (see :func:`build_seabed`). [unitless]
+    rte_factor: FloatArray | None = None
 
     def _weights_and_factors(self, xb, yb, fp):
         """Cover weight, and the sun factors F of the base and the cover at bottom points."""
@@ -613,6 +617,11 @@ class Seabed:
             term = rho[None, :] * (factors[k][:, None] * self.e_sun[None, :] + self.e_sky[None, :])
             wk = (1.0 - w if k == 0 else w) if w is not None else np.ones(mu.shape[0])
             out += term * wk[:, None]
+        if self.rte_factor is not None:
+            x = np.clip(mu, 0.0, 1.0) * (self.rte_factor.shape[0] - 1)
+            i = np.minimum(x.astype(np.int64), self.rte_factor.shape[0] - 2)
+            wi = (x - i)[:, None]
+            att = att * (self.rte_factor[i] * (1 - wi) + self.rte_factor[i + 1] * wi)
         return out * att
 
 
@@ -653,6 +662,9 @@ def build_seabed(scene, lighting, surface, *, caustics: bool,
     att = np.exp(-np.minimum(lighting.kd[None, None, :] * zz[None, :, None]
                              + lighting.c[None, None, :] * zz[None, :, None] / mu[:, None, None],
                              746.0)) / math.pi
+    rte_factor = _rte_bottom_factor(lighting, mu, depth, e_sun + e_sky)
+    if rte_factor is not None:
+        att = att * rte_factor[:, None, :]
     tables = []
     for rho in albedo:
         t_sun = lighting.to_xyz.xyz((rho * e_sun)[None, None, :] * att)
@@ -660,4 +672,34 @@ def build_seabed(scene, lighting, surface, *, caustics: bool,
         tables.append((np.ascontiguousarray(t_sun), np.ascontiguousarray(t_sky)))
     return Seabed(tex, depth, s_w, shading, cm, (z0, z1), tuple(tables), tuple(albedo),
                   e_sun, e_sky, float(lighting.n_water),
-                  float(getattr(surface, "subgrid_slope_variance", 0.0)))
+                  float(getattr(surface, "subgrid_slope_variance", 0.0)), rte_factor)
+
+
+def _rte_bottom_factor(lighting, mu: FloatArray, depth_m: float,
+                       ed0: FloatArray) -> FloatArray | None:
+    """``transport = "rte"``: the factor that turns eq. (6)'s bottom term into the RTE's.
+
+    The RTE bottom table gives the bottom's part of Lu(0-) over a uniform Lambertian bottom,
+    Lu(rho) - Lu(0) = rho Eb Lb / (1 - rho rb) (:func:`marineopt.water.rte_table.
+    bottom_scene_nodes`), which does not depend on the azimuth. Eq. (6)'s bottom term for the
+    same bottom is rho Ed(0) exp(-(Kd + c/mu) D) / pi. Their ratio at the area-mean albedo and
+    the mean depth D, per refracted cosine ``mu`` (n_mu,) and wavelength, scales the
+    seabed's per-point eq. (6) term, so a uniform flat bottom shaded through the seabed
+    equals the RTE bottom table (tested), while the texture, the ripples' depth and the
+    caustics still act through eq. (6)'s form. None without an RTE bottom table.
+    -> (n_mu, n_wl) [unitless]
+    """
+    w = lighting.water_rte
+    if w is None or w.lu_bottom is None or not math.isfinite(depth_m):
+        return None
+    from marineopt.render.shade import water_radiance
+
+    rte = water_radiance(lighting, mu) - water_radiance(lighting, mu, path_only=True)
+    rho = np.broadcast_to(np.asarray(lighting.bottom_albedo, float), ed0.shape)
+    eq6 = rho[None, :] * ed0[None, :] * np.exp(-np.minimum(
+        lighting.kd[None, :] * depth_m + lighting.c[None, :] * depth_m / mu[:, None],
+        746.0)) / math.pi
+    # where eq. (6)'s term is negligible (grazing paths, 1e-12 of its peak) the factor is
+    # left at 1: the bottom's light is then invisible under either model
+    ok = eq6 > 1e-12 * max(float(eq6.max()), 1e-300)
+    return np.where(ok, rte / np.where(ok, eq6, 1.0), 1.0)
