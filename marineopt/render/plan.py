@@ -338,10 +338,12 @@ def plan_scene(scene, *, lighting=None) -> RenderPlan:
     intersection = q["intersection"] if r.intersection == "auto" else r.intersection
     plan = _Decisions(r.effects)
     _decide_waves(scene, plan)
+    _decide_clouds(scene, plan)
     # The renderer's own lighting (its wavelength grid and sky table; cached by
     # build_lighting, so the render that follows reuses it): the traced probe
     # renders pixels exactly as the renderer will, and the other probes share it.
-    render_lighting = build_lighting(scene, wavelength_grid(wavelengths))
+    render_lighting = build_lighting(scene, wavelength_grid(wavelengths),
+                                     clouds=plan.enabled("clouds"))
     if lighting is None:
         lighting = render_lighting
     cov = foam_coverage(scene)
@@ -354,6 +356,7 @@ def plan_scene(scene, *, lighting=None) -> RenderPlan:
     _decide_foam(scene, plan, lighting, psurf, cov)
     cam = _decide_glint_and_bottom(scene, plan, lighting)
     spp = _decide_sampling(scene, plan, cam, lighting, render_lighting, psurf, intersection)
+    _decide_glare(scene, plan, cam, render_lighting, intersection)
     effects = {name: plan.effects[name] for name in EFFECTS}  # every effect, in EFFECTS order
     return RenderPlan(r.quality, intersection, int(wavelengths), int(spp), effects,
                       occlusion_rays=bool(q["occlusion_rays"]),
@@ -416,6 +419,68 @@ def _decide_foam(scene, plan: _Decisions, lighting, psurf, cov: float) -> None:
                 requires="waves")
 
 
+def _decide_clouds(scene, plan: _Decisions) -> None:
+    """Clouds: off at coverage 0; else on (seen in the sky and its reflections, and shading
+    the sun), with the layer's transmittance towards the sun from the camera's foot."""
+    c = scene.clouds
+    if c.coverage <= 0.0:
+        plan.decide("clouds", False, "clouds.coverage 0: no cloud layer", 0.0, "sky fraction")
+        return
+    reason = (f"clouds.coverage {c.coverage:g} of the sky, base {c.base_m:g} m, "
+              f"{c.thickness_m:g} m deep (optical thickness {c.optical_thickness:g}): seen "
+              "directly and in reflections")
+    if scene.sky.has_sun and scene.sky.sun_angles_deg()[0] > 0.0:
+        from marineopt.render.shade import cloud_layer, cloud_spec
+        from marineopt.sky.sun import sun_direction
+
+        spec = cloud_spec(scene)
+        sdir = np.asarray(sun_direction(*scene.sky.sun_angles_deg()), float)
+        t = float(cloud_layer(spec, sdir).transmittance(np.asarray(spec[2]), sdir[None])[0])
+        reason += (f"; transmittance towards the sun from the camera's foot {t:.3g} (the "
+                   "direct part of Ed(0) and the sun disk scale by it)")
+    plan.decide("clouds", True, reason, c.coverage, "sky fraction")
+
+
+def _decide_glare(scene, plan: _Decisions, cam, lighting, intersection: str) -> None:
+    """Glare: on when any pixel in view is brighter than display white (the exposure's white:
+    the scene's EV100 or the automatic exposure's key of a traced probe of the view), so
+    that the post-process (:mod:`marineopt.render.glare`) has light to spread; the sun
+    disk counts when it is in the frame (its luminance through any clouds)."""
+    from marineopt.render.glare import display_white_cd_m2
+    from marineopt.render.trace import traced_surface
+
+    psurf = traced_surface(scene, waves=plan.enabled("waves"), choppy=plan.enabled("choppy"),
+                           foam=plan.enabled("foam"))
+    effects = {k: d.enabled for k, d in plan.effects.items()}
+    probe = _traced_probe(scene, lighting, psurf, cam, intersection, False, effects,
+                          {1: (False,)}, TRACED_PROBE_PIXELS)
+    y = probe.images[1][False][:, 1]
+    white = display_white_cd_m2(y, scene.render.exposure_ev100)
+    frac = float(np.count_nonzero(y > white) / max(1, y.size))
+    sun_y = 0.0
+    if lighting.sun_up and _sun_in_frame(cam, lighting.sun_direction):
+        sun_y = float(lighting.sun_xyz[1])
+        if lighting.clouds is not None:
+            sun_y *= float(lighting.clouds.transmittance(np.asarray(cam.position),
+                                                         lighting.sun_direction[None])[0])
+    sun_over = sun_y > white
+    reason = (f"{frac:.3g} of {y.size} traced probe pixels above display white "
+              f"({white:.3g} cd/m^2); sun disk "
+              + (f"in view at {sun_y / white:.3g} x white" if sun_y > 0.0 else "not in view"))
+    plan.decide("glare", frac > 0.0 or sun_over, reason, frac, "pixel fraction")
+
+
+def _sun_in_frame(cam, s) -> bool:
+    """Whether the direction ``s`` falls inside the camera's frame."""
+    cos_f = float(s @ cam.forward)
+    if cos_f <= 0.0:
+        return False
+    x = float(s @ cam.right) / cos_f
+    y = float(s @ cam.up) / cos_f
+    t = cam.tan_half_fov
+    return abs(x) <= t and abs(y) <= t * cam.height / cam.width
+
+
 def _decide_glint_and_bottom(scene, plan: _Decisions, lighting):
     """Glint and bottom from the mean-plane probe (:func:`_probe`); returns its camera."""
     from marineopt.render.shade import shade_sea
@@ -437,6 +502,8 @@ def _decide_glint_and_bottom(scene, plan: _Decisions, lighting):
     elev = float(np.degrees(np.arcsin(np.clip(lighting.sun_direction[2], -1, 1))))
     if not lighting.has_sun:
         g_reason = "no sun (constant sky without a sun position)"
+    elif lighting.sun_hidden:
+        g_reason = "the overcast sky hides the sun (CIE standard overcast sky: no direct beam)"
     elif not lighting.sun_up:
         g_reason = f"sun below the horizon (elevation {elev:.1f} deg)"
     elif not dh.shape[0]:

@@ -181,7 +181,7 @@ def render_scene(scene, *, plan: RenderPlan | None = None,
     if plan is None:
         plan = plan_scene(scene)
     wl = wavelength_grid(plan.wavelengths)
-    lighting = build_lighting(scene, wl)
+    lighting = build_lighting(scene, wl, clouds=plan.enabled("clouds"))
     psurf = traced_surface(scene, waves=plan.enabled("waves"), choppy=plan.enabled("choppy"),
                            foam=plan.enabled("foam"))
     cam = camera_for_scene(scene)
@@ -221,6 +221,15 @@ def render_scene(scene, *, plan: RenderPlan | None = None,
                 progress(r1 - r0)
     finally:
         pool.close()
+    stats["seconds_glare"] = 0.0
+    if plan.enabled("glare"):
+        from marineopt.render.glare import apply_glare, display_white_cd_m2
+
+        t_g = time.perf_counter()
+        white = display_white_cd_m2(xyz[..., 1], scene.render.exposure_ev100)
+        xyz = apply_glare(xyz, white, float(np.degrees(pix)),
+                          radius_deg=scene.render.glare_radius_deg)
+        stats["seconds_glare"] = time.perf_counter() - t_g
     stats["workers"] = max(1, min(RENDER_WORKERS, len(tiles)))
     stats["worker_kind"] = pool.kind
     stats["seconds_total"] = time.perf_counter() - t0

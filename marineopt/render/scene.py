@@ -38,6 +38,7 @@ __all__ = [
     "Temperatures",
     "Water",
     "Sky",
+    "Clouds",
     "Surface",
     "Camera",
     "Render",
@@ -61,6 +62,8 @@ EFFECTS = (
     "bottom",
     "reflection_occlusion",
     "multisampling",
+    "clouds",
+    "glare",
 )
 
 #: Quality presets (their settings are in :mod:`marineopt.render.plan`).
@@ -74,7 +77,8 @@ PRESETS: dict[str, str] = {
     "ocean": "deep open ocean (Jerlov IB), moderate wind, afternoon sun (default)",
     "tropical": "clear shallow water (Jerlov I) over a bright sand bottom",
     "coastal": "muddy coastal water (Jerlov 9C) seen from 15 m, 32 deg down; a hidden bottom",
-    "storm": "high wind with whitecaps, choppy sea, hazy sky",
+    "storm": "high wind with whitecaps, choppy sea, CIE overcast sky",
+    "overcast": "the ocean scene under a CIE overcast sky, fresh wind and whitecaps (paper Fig. 4)",
     "crater-lake": "fresh, very clear, deep caldera lake, light wind, high sun",
 }
 
@@ -82,8 +86,9 @@ SPECTRA = SPECTRUM_MODELS
 SPREADINGS = SPREADING_MODELS
 EFFECT_SETTINGS = ("auto", "on", "off")
 
-#: Sky models: the Preetham daylight sky, or a uniform sky of D65 spectrum.
-SKY_MODELS = ("preetham", "constant")
+#: Sky models: the Preetham daylight sky, a uniform sky of D65 spectrum, or the CIE
+#: standard overcast sky (:mod:`marineopt.sky.overcast`).
+SKY_MODELS = ("preetham", "constant", "overcast")
 
 #: Largest luminance of a constant sky [cd m^-2] (the clear daytime sky is of order
 #: 1e3-1e4 cd m^-2; 1e5 leaves room without admitting absurd values).
@@ -278,6 +283,13 @@ class Sky:
 
     The sun is given either by ``sun_elevation_deg`` / ``sun_azimuth_deg`` or by
     ``time`` (ISO 8601 with a UTC offset) and ``latitude_deg`` / ``longitude_deg``.
+
+    ``model = "overcast"`` is the CIE standard overcast sky (CIE S 011/E:2003,
+    L = Lz (1 + 2 cos theta)/3, :class:`marineopt.sky.overcast.OvercastSky`): its global
+    horizontal irradiance is the Preetham clear sky's (sun plus sky, at this sun and
+    ``atmospheric_turbidity``) times Kasten & Czeplak's (1980) 0.25 at 8 oktas, with the
+    clear global spectrum's shape; the sun (it needs one at or above the horizon) sets
+    the level only: no sun disk, no glint.
     """
 
     atmospheric_turbidity: float = 2.5
@@ -314,7 +326,7 @@ class Sky:
             _parse_time(self.time)
             _number("sky.latitude_deg", self.latitude_deg, -90.0, 90.0)
             _number("sky.longitude_deg", self.longitude_deg, -180.0, 180.0)
-            if self.model == "preetham":
+            if self.model in ("preetham", "overcast"):
                 elev = self.sun_angles_deg()[0]
                 if elev < PREETHAM_SUN_ELEVATION_RANGE_DEG[0]:
                     raise SceneError(
@@ -325,7 +337,7 @@ class Sky:
         elif by_angle or self.model != "constant":
             if self.sun_elevation_deg is None or self.sun_azimuth_deg is None:
                 raise SceneError("sky: sun_elevation_deg and sun_azimuth_deg go together")
-            if self.model == "preetham":
+            if self.model in ("preetham", "overcast"):
                 elev = _number("sky.sun_elevation_deg", self.sun_elevation_deg, -90.0, 90.0)
                 if elev < PREETHAM_SUN_ELEVATION_RANGE_DEG[0]:
                     raise SceneError(f"sky.sun_elevation_deg = {_fmt(elev)} is outside the "
@@ -376,6 +388,48 @@ def _parse_time(text: Any) -> _dt.datetime:
     if t.tzinfo is None:
         raise SceneError(f"sky.time = {text!r} has no UTC offset; add e.g. +00:00 or Z")
     return t
+
+
+#: Largest cloud base and layer thickness [m]: the troposphere's top, at most ~18 km.
+CLOUD_HEIGHT_MAX_M = 18_000.0
+
+
+@dataclass(frozen=True)
+class Clouds:
+    """A procedural cloud layer (paper sec. 4; :mod:`marineopt.sky.clouds`).
+
+    ``coverage`` is the fraction of the sky covered, seen from below (0: no clouds, the
+    planner's ``clouds`` effect is off); the turbulence function's threshold is set so the
+    covered fraction is this. The layer's base is ``base_m`` above the sea, its tallest
+    columns ``thickness_m`` deep with optical thickness ``optical_thickness`` (default 15:
+    a liquid water path of 100 g m^-2 and droplets of 10 um effective radius); features
+    are about ``feature_size_m`` across; ``seed`` draws the field. The layer drifts with
+    the wind at the cloud base (towards ``wind.waves_towards_deg``, at
+    ``drift_speed_m_s`` or, if not given, U10 carried up by the power law over the sea of
+    Hsu et al. 1994) for ``surface.time_s``. ``march_steps`` is the ray march's step
+    count through the layer (an accuracy knob). Needs a sky with a sun (not the
+    overcast sky, which is fully clouded already).
+    """
+
+    coverage: float = 0.0
+    base_m: float = 1500.0
+    thickness_m: float = 1000.0
+    optical_thickness: float = 15.0
+    feature_size_m: float = 2000.0
+    seed: int = 1
+    drift_speed_m_s: float | None = None
+    march_steps: int = 16
+
+    def __post_init__(self) -> None:
+        _number("clouds.coverage", self.coverage, 0.0, 1.0)
+        _number("clouds.base_m", self.base_m, 50.0, CLOUD_HEIGHT_MAX_M)
+        _number("clouds.thickness_m", self.thickness_m, 10.0, CLOUD_HEIGHT_MAX_M)
+        _number("clouds.optical_thickness", self.optical_thickness, 0.0, 1000.0, lo_open=True)
+        _number("clouds.feature_size_m", self.feature_size_m, 10.0, 100_000.0)
+        _integer("clouds.seed", self.seed, 0, 2**31 - 1)
+        if self.drift_speed_m_s is not None:
+            _number("clouds.drift_speed_m_s", self.drift_speed_m_s, 0.0, 100.0)
+        _integer("clouds.march_steps", self.march_steps, 1, 1024)
 
 
 @dataclass(frozen=True)
@@ -459,7 +513,11 @@ class Camera:
 
 @dataclass(frozen=True)
 class Render:
-    """Image size and accuracy settings; ``effects`` forces planner decisions."""
+    """Image size and accuracy settings; ``effects`` forces planner decisions.
+
+    ``glare_radius_deg`` is the radius of the glare kernel (Spencer et al. 1995's
+    point-spread function, :mod:`marineopt.render.glare`) [deg], an accuracy knob.
+    """
 
     width: int = 960
     height: int = 540
@@ -467,6 +525,7 @@ class Render:
     wavelengths: int | None = None
     spp: int | None = None
     intersection: str = "auto"
+    glare_radius_deg: float = 10.0
     exposure_ev100: float | None = None
     effects: dict[str, str] = field(default_factory=dict)
 
@@ -479,6 +538,7 @@ class Render:
         if self.spp is not None:
             _integer("render.spp", self.spp, 1, 256)
         _choice("render.intersection", self.intersection, INTERSECTION_METHODS)
+        _number("render.glare_radius_deg", self.glare_radius_deg, 0.0, 90.0, lo_open=True)
         if self.exposure_ev100 is not None:
             _number("render.exposure_ev100", self.exposure_ev100, -10.0, 30.0)
         if not isinstance(self.effects, dict):
@@ -503,6 +563,7 @@ class Scene:
     temperatures: Temperatures = field(default_factory=Temperatures)
     water: Water = field(default_factory=Water)
     sky: Sky = field(default_factory=Sky)
+    clouds: Clouds = field(default_factory=Clouds)
     surface: Surface = field(default_factory=Surface)
     camera: Camera = field(default_factory=Camera)
     render: Render = field(default_factory=Render)
@@ -523,6 +584,7 @@ _SECTIONS: dict[str, type] = {
     "temperatures": Temperatures,
     "water": Water,
     "sky": Sky,
+    "clouds": Clouds,
     "surface": Surface,
     "camera": Camera,
     "render": Render,
@@ -581,7 +643,12 @@ def parse_scene(data: dict[str, Any], *, name: str = "scene") -> Scene:
             raise SceneError(f"[{key}] is not a scene section; known sections: "
                              f"{', '.join(_SECTIONS)}")
     sections = {k: _build_section(k, cls, data[k]) for k, cls in _SECTIONS.items() if k in data}
-    return Scene(name=name, **sections)
+    scene = Scene(name=name, **sections)
+    if scene.clouds.coverage > 0.0 and scene.sky.model == "overcast":
+        raise SceneError(f"clouds.coverage = {_fmt(float(scene.clouds.coverage))} with "
+                         "sky.model = \"overcast\": the overcast sky is fully clouded already; "
+                         "allowed: clouds.coverage = 0 for the overcast sky, or another sky model")
+    return scene
 
 
 def load_scene(path: str | Path) -> Scene:

@@ -61,7 +61,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 from scipy.special import erfc
@@ -181,11 +181,24 @@ class Lighting:
     n_water: float
     has_sun: bool = True
     water_rte: RTEWater | None = None
+    #: The procedural cloud layer (:class:`marineopt.sky.clouds.CloudLayer`), None without.
+    clouds: Any = None
+    #: The clouds' basis radiances, (3, n_wl) spectral and (3, 3) XYZ: the clear sky's
+    #: direct-sun and diffuse horizontal irradiance and the sun's normal irradiance
+    #: (:class:`marineopt.sky.clouds.CloudShading` weights them). [W m^-2 nm^-1], [lx]
+    cloud_basis: FloatArray | None = None
+    cloud_basis_xyz: FloatArray | None = None
+    #: Transmittance of the clouds towards the sun from the scene's reference point (the
+    #: camera's foot on the mean sea level): the factor on Ed(0)'s direct part. [unitless]
+    sun_transmittance: float = 1.0
+    #: The sun is above the horizon but hidden (the overcast sky): no disk, no glint.
+    sun_hidden: bool = False
     water_xyz_tables: dict[bool, MuTable | MuPhiTable] = field(
         default_factory=dict, init=False, repr=False, compare=False)
 
 
-def build_lighting(scene, wavelength_nm: FloatArray, *, sky_table: bool = True) -> Lighting:
+def build_lighting(scene, wavelength_nm: FloatArray, *, sky_table: bool = True,
+                   clouds: bool | None = None) -> Lighting:
     """Sun, sky, Ed(0) and water IOPs of a scene on a wavelength grid.
 
     ``sky_table=True`` tabulates the sky (:class:`~marineopt.sky.table.SkyTable`) for
@@ -193,6 +206,11 @@ def build_lighting(scene, wavelength_nm: FloatArray, *, sky_table: bool = True) 
     only on ``scene.sky``, ``scene.water`` and the grid, and is cached on them (a few
     entries), so renders of one scene with different effects share it; its arrays
     are read-only.
+
+    ``clouds`` (default: the scene's coverage above 0) adds the scene's cloud layer
+    (:func:`cloud_layer`): seen along rays, and in Ed(0) (the direct sun times the
+    layer's transmittance towards the sun from the camera's foot on the sea, the sky's
+    part integrated over the cloudy sky).
 
     Raises
     ------
@@ -203,16 +221,68 @@ def build_lighting(scene, wavelength_nm: FloatArray, *, sky_table: bool = True) 
     wl = tuple(float(x) for x in np.asarray(wavelength_nm, dtype=float).ravel())
     temps = getattr(scene, "temperatures", None)
     water_c = float(temps.water_c) if temps is not None else WATER_TEMPERATURE_DEFAULT_C
-    return _build_lighting_cached(scene.sky, scene.water, water_c, wl, bool(sky_table))
+    cloud_key = cloud_spec(scene) if clouds is None or clouds else None
+    return _build_lighting_cached(scene.sky, scene.water, water_c, wl, bool(sky_table),
+                                  cloud_key)
+
+
+def cloud_spec(scene) -> tuple | None:
+    """What the cloud layer of ``scene`` depends on (its section, its drift offset [m] and
+    the reference point [m]), hashable; None without clouds (coverage 0 or no section)."""
+    from marineopt.sky.clouds import cloud_drift_speed_hsu1994
+
+    c = getattr(scene, "clouds", None)
+    if c is None or c.coverage <= 0.0:
+        return None
+    wind = scene.wind
+    speed = (float(cloud_drift_speed_hsu1994(wind.speed_m_s, c.base_m))
+             if c.drift_speed_m_s is None else float(c.drift_speed_m_s))
+    to = math.radians(wind.waves_towards_deg)
+    dist = speed * float(scene.surface.time_s)
+    pos = scene.camera.position
+    return (c, (dist * math.sin(to), dist * math.cos(to)), (float(pos[0]), float(pos[1]), 0.0))
+
+
+def cloud_layer(spec: tuple, sun_direction: FloatArray):
+    """The :class:`marineopt.sky.clouds.CloudLayer` of a :func:`cloud_spec`."""
+    from marineopt.sky.clouds import CloudLayer
+
+    c, offset, _ = spec
+    return CloudLayer(c.coverage, c.base_m, c.thickness_m, c.seed,
+                      feature_size_m=c.feature_size_m, offset_m=offset,
+                      optical_thickness=c.optical_thickness, sun_direction=sun_direction,
+                      steps=c.march_steps)
 
 
 @functools.lru_cache(maxsize=8)
 def _build_lighting_cached(sky_section, water_section, water_c: float, wl_tuple,
-                           sky_table: bool) -> Lighting:
+                           sky_table: bool, cloud_key=None) -> Lighting:
     from types import SimpleNamespace
 
     return _build_lighting(SimpleNamespace(sky=sky_section, water=water_section),
-                           np.array(wl_tuple), water_c=water_c, sky_table=sky_table)
+                           np.array(wl_tuple), water_c=water_c, sky_table=sky_table,
+                           cloud_key=cloud_key)
+
+
+class _CloudySky:
+    """A sky model seen through the cloud layer from one point (for Ed(0)'s quadrature)."""
+
+    def __init__(self, clear, layer, basis: FloatArray, origin) -> None:
+        self.clear, self.layer, self.basis, self.origin = clear, layer, basis, origin
+
+    def spectral_radiance(self, directions, wavelength_nm):
+        d = np.asarray(directions, dtype=float).reshape(-1, 3)
+        return _with_clouds(self.clear.spectral_radiance(d, wavelength_nm), self.layer,
+                            self.basis, self.origin, d)[0]
+
+
+def _with_clouds(background: FloatArray, layer, basis: FloatArray, origin, d: FloatArray
+                 ) -> tuple[FloatArray, FloatArray]:
+    """Radiance of the sky ``background`` (M, k) seen through the cloud layer along ``d``
+    from ``origin``, and the layer's transmittance (M,)."""
+    sh = layer.shading(origin, d)
+    w = np.stack([sh.w_direct, sh.w_sky, sh.w_single], -1)
+    return background * sh.transmittance[:, None] + w @ basis, sh.transmittance
 
 
 #: The water temperature [deg C] of a scene without a temperatures section (the scene's own
@@ -285,7 +355,7 @@ def _water_iops(water_section, wl: FloatArray) -> tuple[FloatArray, ...]:
 
 def _build_lighting(scene, wavelength_nm: FloatArray, *,
                     water_c: float = WATER_TEMPERATURE_DEFAULT_C,
-                    sky_table: bool = True) -> Lighting:
+                    sky_table: bool = True, cloud_key=None) -> Lighting:
     from marineopt.foam import WHITECAP_REFLECTANCE
     from marineopt.sky.irradiance import hemisphere_irradiance
     from marineopt.sky.sun import SUN_SOLID_ANGLE_SR, sun_spectral_radiance
@@ -306,9 +376,35 @@ def _build_lighting(scene, wavelength_nm: FloatArray, *,
     # Ed from the sky above the surface, and the part the flat surface's Fresnel
     # transmittance lets into the water (24 x 48 nodes).
     quad = {"n_zenith": 24, "n_azimuth": 48}
-    e_sky = hemisphere_irradiance(sky, wl, **quad)
+    sun_hidden = False
+    if getattr(scene.sky, "model", "preetham") == "overcast":
+        # CIE overcast sky at the level of the clear sky's global irradiance times
+        # Kasten & Czeplak's overcast transmittance (marineopt.sky.overcast); no sun.
+        from marineopt.sky.overcast import OvercastSky
+
+        sky = OvercastSky(e_sun + hemisphere_irradiance(sky, wl, **quad), wl)
+        sun_hidden, sun_up = sun_up, False
+        l_sun = np.zeros_like(wl)
+        e_sun = np.zeros_like(wl)
+        t_sun = 0.0
+    layer, basis, t_cloud_sun, sky_ed = None, None, 1.0, sky
+    if cloud_key is not None:
+        # The clear sky's direct and diffuse horizontal irradiance and the sun's normal
+        # irradiance light the clouds (marineopt.sky.clouds); Ed(0)'s direct part is
+        # the sun's through the layer, its sky part the cloudy sky's (48 x 96 nodes: the
+        # clouds vary faster over the sky than the clear sky does).
+        layer = cloud_layer(cloud_key, sdir)
+        e_sky_clear = hemisphere_irradiance(sky, wl, **quad)
+        basis = np.stack([e_sun, e_sky_clear, l_sun * SUN_SOLID_ANGLE_SR])
+        origin = np.asarray(cloud_key[2], dtype=float)
+        if sun_up:
+            t_cloud_sun = float(layer.transmittance(origin, sdir[None, :])[0])
+        sky_ed = _CloudySky(sky, layer, basis, origin)
+        quad = {"n_zenith": 48, "n_azimuth": 96}
+    e_sun = e_sun * t_cloud_sun
+    e_sky = hemisphere_irradiance(sky_ed, wl, **quad)
     e_sky_t = hemisphere_irradiance(
-        sky, wl, **quad, angular_weight=lambda mu: fresnel_dielectric(mu, N_AIR, n_water).t)
+        sky_ed, wl, **quad, angular_weight=lambda mu: fresnel_dielectric(mu, N_AIR, n_water).t)
     a, b, bb, c, kd = _water_iops(scene.water, wl)
     to_xyz = SpectralToXYZ(wl)
     table = SkyTable(sky, wl) if sky_table else None
@@ -316,6 +412,9 @@ def _build_lighting(scene, wavelength_nm: FloatArray, *,
               "ed_above": e_sun + e_sky, "ed0": e_sun * t_sun + e_sky_t,
               "a": a, "b": b, "bb": bb, "c": c, "kd": kd,
               "sun_xyz": to_xyz.xyz(l_sun), "foam_xyz": to_xyz.xyz(e_sun + e_sky)}
+    if basis is not None:
+        arrays["cloud_basis"] = basis
+        arrays["cloud_basis_xyz"] = to_xyz.xyz(basis)
     for v in arrays.values():
         v.flags.writeable = False
     water_rte = None
@@ -326,18 +425,39 @@ def _build_lighting(scene, wavelength_nm: FloatArray, *,
         depth_m=float(scene.water.depth_m), bottom_albedo=float(scene.water.bottom_albedo),
         foam_reflectance=float(WHITECAP_REFLECTANCE), to_xyz=to_xyz, sky_table=table,
         sky_table_xyz=table.to_xyz(to_xyz) if table is not None else None,
-        has_sun=scene.sky.has_sun, water_rte=water_rte, n_water=n_water, **arrays)
+        has_sun=scene.sky.has_sun, water_rte=water_rte, n_water=n_water, clouds=layer,
+        sun_transmittance=t_cloud_sun, sun_hidden=sun_hidden, **arrays)
 
 
-def sky_radiance(lighting: Lighting, d: FloatArray, *, xyz: bool = False) -> FloatArray:
-    """Preetham sky radiance along unit directions (M, 3) -> (M, n_wl), no sun disk.
+def sky_radiance(lighting: Lighting, d: FloatArray, *, xyz: bool = False,
+                 origin: FloatArray | None = None) -> FloatArray:
+    """Sky radiance along unit directions (M, 3) -> (M, n_wl), no sun disk.
 
-    ``xyz=True`` gives absolute XYZ (M, 3) instead [cd m^-2].
+    ``xyz=True`` gives absolute XYZ (M, 3) instead [cd m^-2]. With a cloud layer the sky is
+    seen through it from ``origin`` ((3,) or (M, 3) [m]; default the scene's reference
+    point).
     """
+    return _sky_through_clouds(lighting, d, xyz, origin)[0]
+
+
+def _sky_through_clouds(lighting: Lighting, d: FloatArray, xyz: bool,
+                        origin: FloatArray | None) -> tuple[FloatArray, FloatArray | None]:
+    """Sky radiance along ``d`` and the clouds' transmittance (None without clouds)."""
+    bg = _clear_sky_radiance(lighting, d, xyz=xyz)
+    if lighting.clouds is None:
+        return bg, None
+    if origin is None:
+        origin = np.zeros(3)
+    basis = lighting.cloud_basis_xyz if xyz else lighting.cloud_basis
+    return _with_clouds(bg, lighting.clouds, basis, origin, d)
+
+
+def _clear_sky_radiance(lighting: Lighting, d: FloatArray, *, xyz: bool = False) -> FloatArray:
+    """The sky model's radiance along ``d`` (tabulated when the lighting has a table)."""
     if xyz:
         if lighting.sky_table_xyz is not None:
             return lighting.sky_table_xyz(d)
-        return lighting.to_xyz.xyz(sky_radiance(lighting, d))
+        return lighting.to_xyz.xyz(_clear_sky_radiance(lighting, d))
     if lighting.sky_table is not None:
         return lighting.sky_table(d)
     return lighting.sky.spectral_radiance(d, lighting.wavelength_nm)
@@ -352,8 +472,10 @@ def _foam(lighting: Lighting, xyz: bool) -> FloatArray:
     return lighting.foam_reflectance * e / math.pi
 
 
-def shade_sky(lighting: Lighting, d: FloatArray, *, xyz: bool = False) -> FloatArray:
-    """Radiance of rays that miss the sea: the sky and, inside its radius, the sun disk.
+def shade_sky(lighting: Lighting, d: FloatArray, *, xyz: bool = False,
+              origin: FloatArray | None = None) -> FloatArray:
+    """Radiance of rays that miss the sea: the sky and, inside its radius, the sun disk
+    (both seen through the clouds from ``origin`` [m] where the scene has them).
 
     Parameters
     ----------
@@ -365,11 +487,12 @@ def shade_sky(lighting: Lighting, d: FloatArray, *, xyz: bool = False) -> FloatA
     (M, n_wl) ndarray
         [W m^-2 sr^-1 nm^-1]
     """
-    rad = sky_radiance(lighting, d, xyz=xyz)
+    rad, trans = _sky_through_clouds(lighting, d, xyz, origin)
     if lighting.sun_up:
         in_disk = d @ lighting.sun_direction >= math.cos(SUN_ANGULAR_RADIUS_RAD)
         if np.any(in_disk):
-            rad[in_disk] += _sun(lighting, xyz)
+            sun = _sun(lighting, xyz)[None, :]
+            rad[in_disk] += sun if trans is None else trans[in_disk, None] * sun
     return rad
 
 
@@ -419,7 +542,8 @@ def _lambda_of(direction: FloatArray, s: FilteredSlopes) -> FloatArray:
     return smith_lambda_beckmann(cot, _directional_sigma(direction[:, 0], direction[:, 1], s))
 
 
-def glint(lighting: Lighting, v: FloatArray, s: FilteredSlopes, *, xyz: bool = False) -> FloatArray:
+def glint(lighting: Lighting, v: FloatArray, s: FilteredSlopes, *, xyz: bool = False,
+          positions: FloatArray | None = None) -> FloatArray:
     r"""Reflected sun radiance from the slope distribution (Cox & Munk [2]_, Bruneton [3]_).
 
     Parameters
@@ -427,6 +551,10 @@ def glint(lighting: Lighting, v: FloatArray, s: FilteredSlopes, *, xyz: bool = F
     v : (M, 3) ndarray
         Unit directions from the surface towards the camera. [unitless]
     s : FilteredSlopes
+    positions : (M, 3) ndarray, optional
+        Points on the surface [m]: with clouds, the sun is seen through the layer from
+        each (cloud shadows in the glitter); without positions, from the scene's reference
+        point (:attr:`Lighting.sun_transmittance`).
 
     Returns
     -------
@@ -461,6 +589,12 @@ def glint(lighting: Lighting, v: FloatArray, s: FilteredSlopes, *, xyz: bool = F
         vz = np.maximum(vk[:, 2], _COS_EPS)
         g = 1.0 / (1.0 + _lambda_of(vk, sk) + _lambda_of(np.broadcast_to(l, vk.shape), sk))
         w[k] = f * p * g / (4.0 * vz * hz[k] ** 4)
+        if lighting.clouds is not None:
+            if positions is None:
+                w[k] *= lighting.sun_transmittance
+            else:
+                w[k] *= lighting.clouds.transmittance(
+                    np.asarray(positions, float)[k], np.broadcast_to(l, (k.size, 3)))
     return w[:, None] * (_sun(lighting, xyz) * lighting.sun_solid_angle_sr)[None, :]
 
 
@@ -705,7 +839,8 @@ def _occluder_radiance(lighting: Lighting, r: FloatArray, s: FilteredSlopes, mas
 
 def shade_sea(lighting: Lighting, d: FloatArray, s: FilteredSlopes, *, glint_on: bool = True,
               bottom_on: bool = True, foam_on: bool = True, occlusion_on: bool = False,
-              occluded: np.ndarray | None = None, xyz: bool = False) -> FloatArray:
+              occluded: np.ndarray | None = None, xyz: bool = False,
+              positions: FloatArray | None = None) -> FloatArray:
     """Radiance towards the camera of rays that meet the sea.
 
     Parameters
@@ -724,6 +859,9 @@ def shade_sea(lighting: Lighting, d: FloatArray, s: FilteredSlopes, *, glint_on:
         carried spectrally (its attenuation depends on wavelength); the sky, sun
         and foam terms are scaled by wavelength-independent factors (Fresnel with
         n = 4/3, the slope distribution), so their XYZ is looked up directly.
+    positions : (M, 3) ndarray, optional
+        The hit points [m]: reflections see the clouds from there, and glint the sun
+        through them (default: the scene's reference point).
 
     Returns
     -------
@@ -745,7 +883,7 @@ def shade_sea(lighting: Lighting, d: FloatArray, s: FilteredSlopes, *, glint_on:
     else:
         l_w = water_radiance(lighting, mu, bottom=bottom_on, cos_phi=cos_phi)
     l_w *= cross[:, None]
-    l_sky = sky_radiance(lighting, r, xyz=xyz)
+    l_sky = sky_radiance(lighting, r, xyz=xyz, origin=positions)
     if occlusion_on or occluded is not None:
         vis = 1.0 / (1.0 + _lambda_of(r, s)) if occlusion_on else np.ones(d.shape[0])
         # A ray that meets a crest from behind grazes the crest's top, whose
@@ -763,7 +901,7 @@ def shade_sea(lighting: Lighting, d: FloatArray, s: FilteredSlopes, *, glint_on:
             l_sky[blocked] = vb * l_sky[blocked] + (1.0 - vb) * l_occ
     rad = fr.r[:, None] * l_sky + l_w
     if glint_on:
-        rad += glint(lighting, -d, s, xyz=xyz)
+        rad += glint(lighting, -d, s, xyz=xyz, positions=positions)
     if foam_on:
         f = s.foam
         if np.any(f > 0.0):

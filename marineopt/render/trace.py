@@ -159,19 +159,20 @@ def trace_rays(scene, plan, effects, lighting, psurf, origin, d, pix, stats, *, 
     for c0 in range(0, d.shape[0], SHADE_RAYS):
         c1 = min(d.shape[0], c0 + SHADE_RAYS)
         rad[c0:c1] = _shade_hits(plan, effects, lighting, psurf, d[c0:c1], hit.hit[c0:c1],
-                            hit.position[c0:c1], hit.t[c0:c1], pix, stats)
+                            hit.position[c0:c1], hit.t[c0:c1], pix, stats, origin=origin)
     t_c = time.perf_counter()
     stats["seconds_intersect"] += t_b - t_a
     stats["seconds_shade"] += t_c - t_b
     return rad
 
 
-def _shade_hits(plan, effects, lighting, psurf, d, hit, position, t_hit, pix, stats) -> FloatArray:
+def _shade_hits(plan, effects, lighting, psurf, d, hit, position, t_hit, pix, stats,
+                origin=None) -> FloatArray:
     """XYZ radiance of rays ``d`` with known surface hits (``hit``, ``position``, ``t_hit``)."""
     rad = np.empty((d.shape[0], 3))
     sky = ~hit
     if np.any(sky):
-        rad[sky] = shade_sky(lighting, d[sky], xyz=True)
+        rad[sky] = shade_sky(lighting, d[sky], xyz=True, origin=origin)
     idx = np.nonzero(hit)[0]
     if idx.size:
         dh = d[idx]
@@ -199,5 +200,5 @@ def _shade_hits(plan, effects, lighting, psurf, d, hit, position, t_hit, pix, st
                              bottom_on=effects.get("bottom", True),
                              foam_on=effects.get("foam", True),
                              occlusion_on=effects.get("reflection_occlusion", False),
-                             occluded=occluded, xyz=True)
+                             occluded=occluded, xyz=True, positions=p)
     return rad
