@@ -32,7 +32,9 @@ seen with transmittance :math:`e^{-\tau_v}`, and the cloud adds
   the column's top towards the sun (the local column stands in for its neighbours);
 - *multiple scattering* as a Lambertian cloud base of radiance
   :math:`(1 - e^{-\tau_v})\,[T_d(\tau_c, \mu_\odot) E_{dir} + T(\tau_c, 2/3) E_{sky}]/\pi`,
-  :math:`\tau_c` the optical depth of the column met (at the first sample inside),
+  :math:`\tau_c` the optical depth of the cloud above the points the light seen comes
+  from (the depth below the column's top averaged with each march step's share of the
+  opacity: a cloud's tops and edges are brighter than its base),
   :math:`E_{dir}, E_{sky}` the clear sky's direct and diffuse horizontal irradiance, and
   :math:`T, T_d` the delta-Eddington [7]_ total and diffuse transmittances of a
   conservatively scattering slab (:func:`slab_reflectance_delta_eddington`). The single
@@ -102,8 +104,8 @@ CLOUD_ASYMMETRY_G = 0.85
 CLOUD_OPTICAL_THICKNESS = 1.5 * 100.0 / (1.0e6 * 10.0e-6)
 #: Mean radius of the Earth (IUGG, Moritz 2000, "Geodetic Reference System 1980", R1). [m]
 EARTH_RADIUS_M = 6_371_008.8
-#: Octaves of the turbulence sum (the finest is the feature size / 2^5). [unitless]
-TURBULENCE_OCTAVES = 6
+#: Octaves of the turbulence sum (the finest is the feature size / 2^3). [unitless]
+TURBULENCE_OCTAVES = 4
 #: Ray-march steps through the layer by default (an accuracy knob:
 #: benchmarks/accuracy_cost.py, knob ``cloud_march_steps``).
 CLOUD_MARCH_STEPS = 16
@@ -285,13 +287,16 @@ class CloudLayer:
         self.steps = int(steps)
         self.g = float(g)
         self._lo, self._hi = _thresholds(self.seed, self.coverage, TURBULENCE_OCTAVES)
+        self._shift = tuple(np.random.default_rng([self.seed, 1]).random(2) * 256.0)
         mu_sun = max(float(self.sun_direction[2]), 1e-3)
         self._mu_sun = mu_sun
 
     def column(self, x: ArrayLike, y: ArrayLike) -> FloatArray:
         """Relative column height m(x, y) in [0, 1] at horizontal positions [m]. [unitless]"""
-        fx = (np.asarray(x, dtype=float) - self.offset_m[0]) / self.feature_size_m
-        fy = (np.asarray(y, dtype=float) - self.offset_m[1]) / self.feature_size_m
+        # a seeded shift of the lattice: the scene's origin is not on a lattice line (where
+        # gradient noise is small, so that a sun ray from the origin would stay clear)
+        fx = (np.asarray(x, dtype=float) - self.offset_m[0]) / self.feature_size_m + self._shift[0]
+        fy = (np.asarray(y, dtype=float) - self.offset_m[1]) / self.feature_size_m + self._shift[1]
         t = turbulence_perlin1985(fx, fy, self.seed)
         return np.clip((t - self._lo) / (self._hi - self._lo), 0.0, 1.0)
 
@@ -324,7 +329,7 @@ class CloudLayer:
         oi, di, dsi, t0i = o[idx], d[idx], ds[idx], t0[idx]
         taui = np.zeros(idx.size)
         first = np.zeros(idx.size)
-        found = np.zeros(idx.size, dtype=bool)
+        wsum = np.zeros(idx.size)
         ss = np.zeros(idx.size)
         for k in range(self.steps):
             s = t0i + (k + 0.5) * dsi
@@ -334,17 +339,26 @@ class CloudLayer:
             h = np.sqrt(r * r + s * s + 2.0 * r * s * di[:, 2]) - r + oi[:, 2]
             col = self.column(x, y)
             above_base = h - self.base_m
-            inside = (above_base >= 0.0) & (above_base <= self.thickness_m * col)
+            top = self.thickness_m * col
+            # the fraction of the step's height span [h - dh/2, h + dh/2] inside the column
+            # (no banding where the column's top cuts a step)
+            half = 0.5 * np.maximum(dsi * di[:, 2], 1e-6)
+            frac = np.clip((np.minimum(above_base + half, top)
+                            - np.maximum(above_base - half, 0.0)) / (2.0 * half), 0.0, 1.0)
+            inside = frac > 0.0
+            dtau = self.sigma * dsi * frac
+            depth = np.maximum(top - above_base, 0.0)  # below the column's top [m]
             if want_single:
-                tau_sun = self.sigma * np.maximum(self.thickness_m * col - above_base, 0.0) \
-                    / self._mu_sun
-                ss += np.where(inside, self.sigma * dsi * np.exp(-taui - 0.5 * self.sigma * dsi)
-                               * np.exp(-tau_sun), 0.0)
-            new = inside & ~found
-            first[new] = col[new]
-            found |= inside
-            taui += np.where(inside, self.sigma * dsi, 0.0)
-        tau[idx], col_first[idx], single[idx] = taui, first, ss
+                tau_sun = self.sigma * depth / self._mu_sun
+                ss += dtau * np.exp(-taui - 0.5 * dtau) * np.exp(-tau_sun)
+            # the depth below the top where the light seen is scattered, weighted by
+            # each step's share of the opacity
+            wk = np.exp(-taui) * -np.expm1(-dtau)
+            first += wk * depth
+            wsum += wk
+            taui += dtau
+        first = np.where(wsum > 0.0, first / np.where(wsum > 0.0, wsum, 1.0), 0.0)
+        tau[idx], col_first[idx], single[idx] = taui, first / self.thickness_m, ss
         return tau, col_first, single
 
     def transmittance(self, origin: ArrayLike, d: ArrayLike) -> FloatArray:
