@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import click
+import numpy as np
 
 from marineopt.cli._common import (
     AliasOption,
@@ -70,6 +71,12 @@ def _refuse_pixel_size(ctx, param, value):
     return value
 
 
+def colour_xy(xyz):
+    """CIE 1931 chromaticity (x, y) of one XYZ."""
+    s = float(sum(xyz))
+    return (float(xyz[0]) / s, float(xyz[1]) / s) if s > 0 else (0.0, 0.0)
+
+
 def _write_png(path, image_u8, overwrite):
     import matplotlib
 
@@ -125,16 +132,34 @@ def _write_png(path, image_u8, overwrite):
 @click.option("--tonemap", "tonemap_method",
               type=NameChoice(tonemap_names), default="reinhard-luminance", show_default=True,
               help="Tone curve.")
+@click.option("--overcast", is_flag=True,
+              help="The CIE standard overcast sky instead (its level: the clear sky's global "
+                   "irradiance times Kasten & Czeplak's 0.25; no clouds with it).")
+@click.option("--cloud-coverage", type=float, default=0.0, show_default=True,
+              callback=finite_float("--cloud-coverage", min_value=0.0, max_value=1.0),
+              help="Fraction of the sky under the procedural cloud layer, in [0, 1] "
+                   "(scene field clouds.coverage).")
+@click.option("--cloud-base", "cloud_base_m", type=float, default=None,
+              callback=finite_float("--cloud-base", min_value=50.0, max_value=18000.0),
+              help="Cloud base above the sea [m], in [50, 18000] (default: the scene's 1500).")
+@click.option("--cloud-thickness", "cloud_thickness_m", type=float, default=None,
+              callback=finite_float("--cloud-thickness", min_value=10.0, max_value=18000.0),
+              help="Depth of the tallest clouds [m], in [10, 18000] (default: the scene's 1000).")
+@click.option("--cloud-seed", type=click.IntRange(0, 2**31 - 1), default=None,
+              help="Seed of the cloud field (default: the scene's 1).")
 @click.option("--overwrite", is_flag=True, help="Replace an existing --out file.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON document instead of a table.")
 @library_errors
 def sky(sun_elevation, sun_azimuth, time, latitude, longitude, atmospheric_turbidity, out, width,
-        height, wavelengths, old_size, ev100, key, tonemap_method, overwrite, as_json):
+        height, wavelengths, old_size, ev100, key, tonemap_method, overcast, cloud_coverage,
+        cloud_base_m, cloud_thickness_m, cloud_seed, overwrite, as_json):
     """Render the Preetham et al. (1999) clear sky and report its zenith values.
 
     The image is spectral: each pixel's CIE daylight spectrum (--wavelengths
     of them) goes through the same XYZ -> sRGB pipeline as the renderer.
-    Only the sky is drawn; the 0.53-degree sun disk is not.
+    Only the sky is drawn; the 0.53-degree sun disk is not. With --cloud-coverage
+    the procedural cloud layer (the renderer's, seen from the sea) is drawn over it;
+    --overcast draws the CIE standard overcast sky.
     """
     from marineopt import spectral
     from marineopt.sky.fisheye import fisheye_directions
@@ -156,9 +181,28 @@ def sky(sun_elevation, sun_azimuth, time, latitude, longitude, atmospheric_turbi
         from marineopt._io import check_writable
 
         check_writable(out)  # fail before any work
+    cloud_opts = {k: v for k, v in (("base_m", cloud_base_m), ("thickness_m", cloud_thickness_m),
+                                    ("seed", cloud_seed)) if v is not None}
+    if overcast and cloud_coverage > 0.0:
+        raise click.UsageError("--overcast and --cloud-coverage above 0 exclude each other: the "
+                               "overcast sky is fully clouded already")
+    if cloud_opts and cloud_coverage <= 0.0:
+        raise click.UsageError(f"--{next(iter(cloud_opts)).replace('_m', '').replace('_', '-')}"
+                               " needs --cloud-coverage above 0")
     if atmospheric_turbidity is None:
         from marineopt.sky.sun import DEFAULT_ATMOSPHERIC_TURBIDITY as atmospheric_turbidity
     model = PreethamSky(atmospheric_turbidity, zenith, azimuth)
+    lighting = None
+    if overcast or cloud_coverage > 0.0:
+        from marineopt.render.scene import parse_scene
+        from marineopt.render.shade import build_lighting
+
+        scene = parse_scene({
+            "sky": {"model": "overcast" if overcast else "preetham",
+                    "atmospheric_turbidity": atmospheric_turbidity,
+                    "sun_elevation_deg": 90.0 - zenith, "sun_azimuth_deg": azimuth % 360.0},
+            "clouds": {"coverage": cloud_coverage, **cloud_opts}})
+        lighting = build_lighting(scene, spectral.wavelength_grid(wavelengths), sky_table=False)
     wl = spectral.wavelength_grid(wavelengths)
     conv = spectral.SpectralToXYZ(wl)
     irradiance = model.downwelling_irradiance(wl)
@@ -171,9 +215,32 @@ def sky(sun_elevation, sun_azimuth, time, latitude, longitude, atmospheric_turbi
         "zenith_chromaticity_xy": list(model.zenith_chromaticity),
         "horizontal_sky_illuminance_lux": float(conv.luminance(irradiance)),
     }
+    if lighting is not None:
+        # the sky's horizontal illuminance under the overcast or through the clouds (which
+        # move part of the sun's light into the sky)
+        from marineopt.sky.sun import SUN_SOLID_ANGLE_SR
+
+        direct = lighting.sun_radiance * SUN_SOLID_ANGLE_SR * max(
+            float(lighting.sun_direction[2]), 0.0) * lighting.sun_transmittance
+        record["horizontal_sky_illuminance_lux"] = float(conv.luminance(
+            lighting.ed_above - direct))
+        record["sky_model"] = "CIE standard overcast" if overcast else "Preetham"
+        record["cloud_coverage"] = cloud_coverage
+        record["sun_transmittance_through_clouds"] = (
+            0.0 if overcast else float(lighting.sun_transmittance))
+        if overcast:
+            record["zenith_luminance_cd_m2"] = float(conv.luminance(lighting.sky.zenith_radiance))
+            record["zenith_chromaticity_xy"] = [float(v) for v in colour_xy(
+                conv.xyz(lighting.sky.zenith_radiance))]
     if out is not None:
         directions, inside = fisheye_directions(size)
-        xyz = conv.xyz(model.spectral_radiance(directions, wl))
+        if lighting is None:
+            xyz = conv.xyz(model.spectral_radiance(directions, wl))
+        else:
+            from marineopt.render.shade import sky_radiance
+
+            xyz = sky_radiance(lighting, directions.reshape(-1, 3), xyz=True,
+                               origin=np.zeros(3)).reshape(directions.shape)
         xyz[~inside] = 0.0
         if ev100 is None and key is None:
             key = spectral.auto_key(xyz[inside][:, 1])

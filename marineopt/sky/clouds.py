@@ -18,7 +18,8 @@ Flat bases and heaped tops, as cumulus have.
 **Geometry.** The layer is a spherical shell over an Earth of mean radius
 :data:`EARTH_RADIUS_M` (so the path to the layer stays finite at the horizon: 138 km to
 a 1.5 km base), marched in ``steps`` equal steps between the shell's base and top along
-each ray; the layer drifts with the wind (``offset``).
+each ray (each ray's samples offset by a hash of its direction, so that the march's
+error is noise rather than bands); the layer drifts with the wind (``offset``).
 
 **Radiance** (grey: droplets much larger than the wavelength scatter the visible alike).
 Along a view ray with cloud optical depth :math:`\tau_v` (the march) the sky behind is
@@ -331,8 +332,12 @@ class CloudLayer:
         first = np.zeros(idx.size)
         wsum = np.zeros(idx.size)
         ss = np.zeros(idx.size)
+        # each ray's steps start at its own offset in [0, 1) of a step, a hash of its
+        # direction (deterministic): the march's quantisation becomes fine noise, which
+        # multisampling averages, instead of bands that follow the clouds' contours
+        jit = np.modf(np.abs(np.sin(di @ np.array([12.9898, 78.233, 37.719])) * 43758.5453))[0]
         for k in range(self.steps):
-            s = t0i + (k + 0.5) * dsi
+            s = t0i + (k + jit) * dsi
             x = oi[:, 0] + di[:, 0] * s
             y = oi[:, 1] + di[:, 1] * s
             # height above the sea along the straight ray over the spherical Earth
