@@ -629,6 +629,60 @@ def knob_in_water_model() -> list[Row]:
     return rows
 
 
+#: The cloudy view of the cloud knob: the ocean preset with 0.4 of the sky under the
+#: procedural layer, looking 5 deg up so the sky fills half the frame.
+CLOUD_VIEW = {"clouds": {"coverage": 0.4, "seed": 3}, "camera": {"pitch_deg": 5.0}}
+#: Cloud ray-march steps compared, and the reference.
+CLOUD_STEPS, CLOUD_STEPS_REFERENCE = (4, 8, 16, 32), 128
+#: Glare kernel radii compared [deg], and the reference (Spencer et al.'s f2 tail falls as
+#: 1/theta per ring: the light beyond 30 deg is a few per cent of the spread part).
+GLARE_RADII_DEG, GLARE_RADIUS_REFERENCE_DEG = (1.0, 2.0, 5.0, 10.0), 30.0
+
+
+def knob_cloud_march_steps() -> list[Row]:
+    """Cloud ray-march steps (``clouds.march_steps``): p99 CIEDE2000 of the cloudy view
+    against 128 steps; seconds: CPU per frame (2 repeats: a cloudy frame is slow)."""
+    base = _scene("ocean", spp=1).replace(**CLOUD_VIEW)
+    scenes = {str(n): base.replace(clouds={"march_steps": n})
+              for n in (*CLOUD_STEPS, CLOUD_STEPS_REFERENCE)}
+    res = _render_timed(scenes, 2)
+    t_ref, ref = res[str(CLOUD_STEPS_REFERENCE)]
+    rows = [Row("cloud march steps", f"{CLOUD_STEPS_REFERENCE} steps", 0.0, t_ref, "reference")]
+    for n in CLOUD_STEPS:
+        t, r = res[str(n)]
+        p99, med = delta_e_p99(r.xyz, ref.xyz)
+        rows.append(Row("cloud march steps", f"{n} steps", p99, t, f"median dE {med:.2f}"))
+    return rows
+
+
+def knob_glare_radius() -> list[Row]:
+    """Glare kernel radius (``render.glare_radius_deg``): p99 CIEDE2000 of the ocean preset's
+    frame after glare against a 30 deg kernel; seconds: CPU of the glare post-process alone
+    (the frame is rendered once, without glare)."""
+    from marineopt.render.camera import camera_for_scene
+    from marineopt.render.glare import apply_glare, display_white_cd_m2
+
+    scene = _scene("ocean", spp=1).replace(render={"effects": {"multisampling": "off",
+                                                               "glare": "off"}})
+    frame = _render_once(scene).xyz
+    white = display_white_cd_m2(frame[..., 1], None)
+    pix = float(np.degrees(camera_for_scene(scene).pixel_angle_rad))
+    funcs = {r: (lambda r=r: apply_glare(frame, white, pix, radius_deg=r))
+             for r in (*GLARE_RADII_DEG, GLARE_RADIUS_REFERENCE_DEG)}
+    res = timed_round_robin(funcs, REPEATS)
+    t_ref, ref = res[GLARE_RADIUS_REFERENCE_DEG]
+    rows = [Row("glare kernel radius", f"{GLARE_RADIUS_REFERENCE_DEG:g} deg", 0.0, t_ref,
+                "reference")]
+    for r in GLARE_RADII_DEG:
+        t, out = res[r]
+        p99, med = delta_e_p99(out, ref)
+        rows.append(Row("glare kernel radius", f"{r:g} deg", p99, t, f"median dE {med:.2f}"))
+    p99, _ = delta_e_p99(frame, ref)
+    rows.append(Row("glare kernel radius", "no glare", p99, Timing.of([0.0]),
+                    "the frame without glare against the reference"))
+    return rows
+
+
 KNOBS: dict[str, tuple[Callable[[], list[Row]], str]] = {
     "grid": (knob_grid, "FFT grid size N and patch size L (one frame: height, slopes, "
                         "choppy displacement)"),
@@ -645,6 +699,9 @@ KNOBS: dict[str, tuple[Callable[[], list[Row]], str]] = {
     "quality": (knob_quality, "whole frames: candidate settings and the quality presets ("
                 + ", ".join(f"{p} {w}x{h}" for p, (w, h) in FRAME_SIZES.items()) + ")"),
     "in_water_model": (knob_in_water_model, f"in-water model paper vs rte ({IMAGE_W}x{IMAGE_H})"),
+    "cloud_march_steps": (knob_cloud_march_steps, f"cloud ray-march steps (ocean with clouds, "
+                                                  f"{IMAGE_W}x{IMAGE_H}, 1 spp)"),
+    "glare_radius": (knob_glare_radius, f"glare kernel radius (ocean, {IMAGE_W}x{IMAGE_H})"),
 }
 
 UNITS = {
@@ -661,6 +718,8 @@ UNITS = {
     "samples per pixel": "p99 CIEDE2000 vs 64 spp",
     "turbidity method": "max CIEDE2000 of exp(-Kd) vs interpolation",
     "in-water model": "p99 CIEDE2000 vs the rte (RTE table) render",
+    "cloud march steps": "p99 CIEDE2000 vs 128 steps",
+    "glare kernel radius": "p99 CIEDE2000 vs a 30 deg kernel",
 }
 
 

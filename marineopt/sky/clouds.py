@@ -172,24 +172,27 @@ def slab_reflectance_delta_eddington(tau: ArrayLike, mu0: ArrayLike,
 
 
 # --------------------------------------------------------------------------- noise
-@functools.lru_cache(maxsize=16)
-def _permutation(seed: int) -> np.ndarray:
+@functools.lru_cache(maxsize=64)
+def _gradients(seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """The lattice's gradient (x, y) components, flat over 256 x 256 points: Perlin's hash
+    ``perm[perm[i] + j] & 15`` of a seeded permutation, tabulated once per seed."""
     p = np.random.default_rng([int(seed), 0x636C6F7564]).permutation(256)
-    out = np.concatenate([p, p]).astype(np.int64)
-    out.flags.writeable = False
-    return out
-
-
-_GRAD = np.stack([np.cos(np.arange(16) * (2 * math.pi / 16)),
-                  np.sin(np.arange(16) * (2 * math.pi / 16))], -1)
+    perm = np.concatenate([p, p]).astype(np.int64)
+    i, j = np.meshgrid(np.arange(256), np.arange(256), indexing="ij")
+    h = (perm[perm[i] + j] & 15).ravel()
+    ang = h * (2.0 * math.pi / 16.0)
+    gx, gy = np.cos(ang), np.sin(ang)
+    gx.flags.writeable = gy.flags.writeable = False
+    return gx, gy
 
 
 def perlin_noise2(x: ArrayLike, y: ArrayLike, seed: int) -> FloatArray:
     """Perlin's improved gradient noise [4]_ in 2-D, periodic over 256 lattice cells.
 
-    Values in about [-1, 1], 0 at the lattice points; the seed permutes the lattice hashes.
+    Values in about [-1, 1], 0 at the lattice points; the seed permutes the lattice hashes
+    (16 gradient directions).
     """
-    perm = _permutation(seed)
+    gx, gy = _gradients(int(seed))
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
     xf0, yf0 = np.floor(x), np.floor(y)
@@ -198,12 +201,18 @@ def perlin_noise2(x: ArrayLike, y: ArrayLike, seed: int) -> FloatArray:
     xf, yf = x - xf0, y - yf0
     u = xf * xf * xf * (xf * (xf * 6.0 - 15.0) + 10.0)
     v = yf * yf * yf * (yf * (yf * 6.0 - 15.0) + 10.0)
+    r0 = xi << 8
+    r1 = ((xi + 1) & 255) << 8
+    y1 = (yi + 1) & 255
+    xm, ym = xf - 1.0, yf - 1.0
 
-    def corner(dx, dy):
-        h = perm[perm[(xi + dx) & 255] + ((yi + dy) & 255)] & 15
-        return _GRAD[h, 0] * (xf - dx) + _GRAD[h, 1] * (yf - dy)
+    def corner(k, dx, dy):
+        return gx.take(k) * dx + gy.take(k) * dy
 
-    n00, n10, n01, n11 = corner(0, 0), corner(1, 0), corner(0, 1), corner(1, 1)
+    n00 = corner(r0 + yi, xf, yf)
+    n10 = corner(r1 + yi, xm, yf)
+    n01 = corner(r0 + y1, xf, ym)
+    n11 = corner(r1 + y1, xm, ym)
     a = n00 + u * (n10 - n00)
     b = n01 + u * (n11 - n01)
     # the 2-D gradient noise peaks at sqrt(2)/2 for unit gradients: scaled to about [-1, 1]
