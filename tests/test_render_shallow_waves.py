@@ -34,7 +34,7 @@ def test_tropical_preset_uses_tma_and_finite_depth_dispersion():
 
 
 def test_deep_presets_keep_deep_water_waves():
-    for name in ("ocean", "coastal", "crater-lake", "storm"):
+    for name in ("ocean", "coastal", "crater-lake", "storm", "overcast"):
         assert scene_sea(preset(name)).depth_m == math.inf, name
 
 

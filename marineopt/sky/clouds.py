@@ -220,22 +220,44 @@ def perlin_noise2(x: ArrayLike, y: ArrayLike, seed: int) -> FloatArray:
 
 
 def turbulence_perlin1985(x: ArrayLike, y: ArrayLike, seed: int, *,
-                          octaves: int = TURBULENCE_OCTAVES) -> FloatArray:
+                          octaves: int = TURBULENCE_OCTAVES,
+                          filter_width: ArrayLike | None = None) -> FloatArray:
     r"""Perlin's (1985) turbulence [3]_, :math:`\sum_{i<n} |N(2^i x, 2^i y)| / 2^i`, of
-    :func:`perlin_noise2` (each octave with its own seed, so octaves do not align)."""
+    :func:`perlin_noise2` (each octave with its own seed, so octaves do not align).
+
+    ``filter_width`` (lattice cells, broadcast with x): the length over which a sample
+    stands for the field (a ray-march step's horizontal length). An octave whose period
+    :math:`2^{-i}` is under twice that width fades to its mean :math:`E|N|`
+    (:func:`_mean_abs_noise`; the weight falls linearly from 1 at a width of half a period
+    to 0 at a whole one), the clamping antialiasing of Perlin's image synthesiser [3]_:
+    far, grazing views see the clouds' mean instead of aliased noise.
+    """
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
     out = np.zeros(np.broadcast(x, y).shape)
+    mean_abs = _mean_abs_noise() if filter_width is not None else 0.0
     for i in range(int(octaves)):
         s = float(1 << i)
-        out += np.abs(perlin_noise2(x * s, y * s, seed + 7919 * i)) / s
+        n = np.abs(perlin_noise2(x * s, y * s, seed + 7919 * i))
+        if filter_width is not None:
+            f = np.clip(2.0 - 2.0 * np.asarray(filter_width, dtype=float) * s, 0.0, 1.0)
+            n = f * n + (1.0 - f) * mean_abs
+        out += n / s
     return out
 
 
+@functools.lru_cache(maxsize=1)
+def _mean_abs_noise() -> float:
+    """E|N| of :func:`perlin_noise2`, from 2^20 seeded samples over 64 x 64 cells (its value
+    does not depend on the seed: every seed permutes the same gradients)."""
+    xy = np.random.default_rng(0x6D65616E).random((2, 1 << 20)) * 64.0
+    return float(np.mean(np.abs(perlin_noise2(xy[0], xy[1], 0))))
+
+
 @functools.lru_cache(maxsize=32)
-def _thresholds(seed: int, coverage: float, octaves: int) -> tuple[float, float]:
-    """(T_c, T_99) of the turbulence from a seeded sample of 256 x 256 points over 16 x 16
-    lattice cells (16 samples per cell)."""
+def _thresholds(seed: int, coverage: float, octaves: int) -> tuple[float, float, float]:
+    """(T_c, T_99, mean column) of the turbulence from a seeded sample of 256 x 256 points
+    over 16 x 16 lattice cells (16 samples per cell)."""
     g = (np.arange(256) + 0.5) / 16.0
     xx, yy = np.meshgrid(g, g)
     t = turbulence_perlin1985(xx, yy, seed, octaves=octaves).ravel()
@@ -244,7 +266,8 @@ def _thresholds(seed: int, coverage: float, octaves: int) -> tuple[float, float]
         lo = float(t.min()) - 1e-6
     else:
         lo = float(np.quantile(t, 1.0 - coverage))
-    return lo, max(hi, lo + 1e-6)
+    hi = max(hi, lo + 1e-6)
+    return lo, hi, float(np.mean(np.clip((t - lo) / (hi - lo), 0.0, 1.0)))
 
 
 class CloudShading(NamedTuple):
@@ -296,19 +319,31 @@ class CloudLayer:
         self.sun_direction = np.asarray(sun_direction, dtype=float)
         self.steps = int(steps)
         self.g = float(g)
-        self._lo, self._hi = _thresholds(self.seed, self.coverage, TURBULENCE_OCTAVES)
+        self._lo, self._hi, self._mean_column = _thresholds(self.seed, self.coverage,
+                                                            TURBULENCE_OCTAVES)
         self._shift = tuple(np.random.default_rng([self.seed, 1]).random(2) * 256.0)
         mu_sun = max(float(self.sun_direction[2]), 1e-3)
         self._mu_sun = mu_sun
 
-    def column(self, x: ArrayLike, y: ArrayLike) -> FloatArray:
-        """Relative column height m(x, y) in [0, 1] at horizontal positions [m]. [unitless]"""
+    def column(self, x: ArrayLike, y: ArrayLike, width_m: ArrayLike | None = None) -> FloatArray:
+        """Relative column height m(x, y) in [0, 1] at horizontal positions [m], filtered
+        over ``width_m`` [m] (see :func:`turbulence_perlin1985`). [unitless]"""
         # a seeded shift of the lattice: the scene's origin is not on a lattice line (where
         # gradient noise is small, so that a sun ray from the origin would stay clear)
         fx = (np.asarray(x, dtype=float) - self.offset_m[0]) / self.feature_size_m + self._shift[0]
         fy = (np.asarray(y, dtype=float) - self.offset_m[1]) / self.feature_size_m + self._shift[1]
-        t = turbulence_perlin1985(fx, fy, self.seed)
-        return np.clip((t - self._lo) / (self._hi - self._lo), 0.0, 1.0)
+        w = None if width_m is None else np.asarray(width_m, dtype=float) / self.feature_size_m
+        t = turbulence_perlin1985(fx, fy, self.seed, filter_width=w)
+        m = np.clip((t - self._lo) / (self._hi - self._lo), 0.0, 1.0)
+        if w is None:
+            return m
+        # The clip does not commute with the filter (a faded field's mean turbulence may lie
+        # below the threshold: the clouds would vanish towards the horizon): the share q of
+        # the turbulence's amplitude that was faded goes to the mean column instead.
+        amp = sum(1.0 / (1 << i) for i in range(TURBULENCE_OCTAVES))
+        q = sum(np.clip(2.0 * w * (1 << i) - 1.0, 0.0, 1.0) / (1 << i)
+                for i in range(TURBULENCE_OCTAVES)) / amp
+        return (1.0 - q) * m + q * self._mean_column
 
     def _shell_distance(self, oz: FloatArray, dz: FloatArray, h: float) -> FloatArray:
         """Distance along rays from heights ``oz`` with vertical cosine ``dz`` to the shell
@@ -344,6 +379,8 @@ class CloudLayer:
         # each ray's steps start at its own offset in [0, 1) of a step, a hash of its
         # direction (deterministic): the march's quantisation becomes fine noise, which
         # multisampling averages, instead of bands that follow the clouds' contours
+        # each step stands for its horizontal length of the field
+        width = dsi * np.sqrt(np.maximum(1.0 - di[:, 2] ** 2, 0.0))
         jit = np.modf(np.abs(np.sin(di @ np.array([12.9898, 78.233, 37.719])) * 43758.5453))[0]
         for k in range(self.steps):
             s = t0i + (k + jit) * dsi
@@ -351,7 +388,7 @@ class CloudLayer:
             y = oi[:, 1] + di[:, 1] * s
             # height above the sea along the straight ray over the spherical Earth
             h = np.sqrt(r * r + s * s + 2.0 * r * s * di[:, 2]) - r + oi[:, 2]
-            col = self.column(x, y)
+            col = self.column(x, y, width)
             above_base = h - self.base_m
             top = self.thickness_m * col
             # the fraction of the step's height span [h - dh/2, h + dh/2] inside the column
