@@ -633,7 +633,7 @@ def knob_in_water_model() -> list[Row]:
 #: procedural layer, looking 5 deg up so the sky fills half the frame.
 CLOUD_VIEW = {"clouds": {"coverage": 0.4, "seed": 3}, "camera": {"pitch_deg": 5.0}}
 #: Cloud ray-march steps compared, and the reference.
-CLOUD_STEPS, CLOUD_STEPS_REFERENCE = (4, 8, 16, 32), 128
+CLOUD_STEPS, CLOUD_STEPS_REFERENCE = (4, 8, 16, 32, 64), 128
 #: Glare kernel radii compared [deg], and the reference (Spencer et al.'s f2 tail falls as
 #: 1/theta per ring: the light beyond 30 deg is a few per cent of the spread part).
 GLARE_RADII_DEG, GLARE_RADIUS_REFERENCE_DEG = (1.0, 2.0, 5.0, 10.0), 30.0

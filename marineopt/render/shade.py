@@ -247,11 +247,14 @@ def cloud_layer(spec: tuple, sun_direction: FloatArray):
     """The :class:`marineopt.sky.clouds.CloudLayer` of a :func:`cloud_spec`."""
     from marineopt.sky.clouds import CloudLayer
 
-    c, offset, _ = spec
-    return CloudLayer(c.coverage, c.base_m, c.thickness_m, c.seed,
-                      feature_size_m=c.feature_size_m, offset_m=offset,
-                      optical_thickness=c.optical_thickness, sun_direction=sun_direction,
-                      steps=c.march_steps)
+    c, offset, ref = spec
+    layer = CloudLayer(c.coverage, c.base_m, c.thickness_m, c.seed,
+                       feature_size_m=c.feature_size_m, offset_m=offset,
+                       optical_thickness=c.optical_thickness, sun_direction=sun_direction,
+                       steps=c.march_steps)
+    #: where rays without an origin of their own see the layer from (the camera's foot) [m]
+    layer.reference_point = np.asarray(ref, dtype=float)
+    return layer
 
 
 @functools.lru_cache(maxsize=8)
@@ -396,7 +399,7 @@ def _build_lighting(scene, wavelength_nm: FloatArray, *,
         layer = cloud_layer(cloud_key, sdir)
         e_sky_clear = hemisphere_irradiance(sky, wl, **quad)
         basis = np.stack([e_sun, e_sky_clear, l_sun * SUN_SOLID_ANGLE_SR])
-        origin = np.asarray(cloud_key[2], dtype=float)
+        origin = layer.reference_point
         if sun_up:
             t_cloud_sun = float(layer.transmittance(origin, sdir[None, :])[0])
         sky_ed = _CloudySky(sky, layer, basis, origin)
@@ -447,7 +450,7 @@ def _sky_through_clouds(lighting: Lighting, d: FloatArray, xyz: bool,
     if lighting.clouds is None:
         return bg, None
     if origin is None:
-        origin = np.zeros(3)
+        origin = lighting.clouds.reference_point
     basis = lighting.cloud_basis_xyz if xyz else lighting.cloud_basis
     return _with_clouds(bg, lighting.clouds, basis, origin, d)
 

@@ -18,8 +18,10 @@ Flat bases and heaped tops, as cumulus have.
 **Geometry.** The layer is a spherical shell over an Earth of mean radius
 :data:`EARTH_RADIUS_M` (so the path to the layer stays finite at the horizon: 138 km to
 a 1.5 km base), marched in ``steps`` equal steps between the shell's base and top along
-each ray (each ray's samples offset by a hash of its direction, so that the march's
-error is noise rather than bands); the layer drifts with the wind (``offset``).
+each ray: the column is sampled at the steps' ends and taken as linear between them, so
+the part of each step inside the cloud is exact for that piecewise-linear field and the
+result varies continuously from ray to ray (no bands, no noise); the layer drifts with
+the wind (``offset``).
 
 **Radiance** (grey: droplets much larger than the wavelength scatter the visible alike).
 Along a view ray with cloud optical depth :math:`\tau_v` (the march) the sky behind is
@@ -372,33 +374,33 @@ class CloudLayer:
         if idx.size == 0:
             return tau, col_first, single
         oi, di, dsi, t0i = o[idx], d[idx], ds[idx], t0[idx]
+        # each node stands for its step's horizontal length of the field
+        width = dsi * np.sqrt(np.maximum(1.0 - di[:, 2] ** 2, 0.0))
+
+        def depth_at(j):
+            """Depth below the column's top at node j (negative: above the cloud). [m]"""
+            sj = t0i + j * dsi
+            x = oi[:, 0] + di[:, 0] * sj
+            y = oi[:, 1] + di[:, 1] * sj
+            # height above the sea along the straight ray over the spherical Earth
+            h = np.sqrt(r * r + sj * sj + 2.0 * r * sj * di[:, 2]) - r + oi[:, 2]
+            return self.thickness_m * self.column(x, y, width) - (h - self.base_m)
+
         taui = np.zeros(idx.size)
         first = np.zeros(idx.size)
         wsum = np.zeros(idx.size)
         ss = np.zeros(idx.size)
-        # each ray's steps start at its own offset in [0, 1) of a step, a hash of its
-        # direction (deterministic): the march's quantisation becomes fine noise, which
-        # multisampling averages, instead of bands that follow the clouds' contours
-        # each step stands for its horizontal length of the field
-        width = dsi * np.sqrt(np.maximum(1.0 - di[:, 2] ** 2, 0.0))
-        jit = np.modf(np.abs(np.sin(di @ np.array([12.9898, 78.233, 37.719])) * 43758.5453))[0]
+        d0 = depth_at(0)
         for k in range(self.steps):
-            s = t0i + (k + jit) * dsi
-            x = oi[:, 0] + di[:, 0] * s
-            y = oi[:, 1] + di[:, 1] * s
-            # height above the sea along the straight ray over the spherical Earth
-            h = np.sqrt(r * r + s * s + 2.0 * r * s * di[:, 2]) - r + oi[:, 2]
-            col = self.column(x, y, width)
-            above_base = h - self.base_m
-            top = self.thickness_m * col
-            # the fraction of the step's height span [h - dh/2, h + dh/2] inside the column
-            # (no banding where the column's top cuts a step)
-            half = 0.5 * np.maximum(dsi * di[:, 2], 1e-6)
-            frac = np.clip((np.minimum(above_base + half, top)
-                            - np.maximum(above_base - half, 0.0)) / (2.0 * half), 0.0, 1.0)
-            inside = frac > 0.0
+            # The column's top and the ray's height are linear between the nodes: the part
+            # of the step inside the cloud (depth >= 0) and its mean depth are exact for
+            # that piecewise-linear field, so the result varies continuously with the ray.
+            d1 = depth_at(k + 1)
+            lo, hi = np.minimum(d0, d1), np.maximum(d0, d1)
+            span = np.where(hi > lo, hi - lo, 1.0)
+            frac = np.where(lo >= 0.0, 1.0, np.where(hi <= 0.0, 0.0, hi / span))
+            depth = np.where(lo >= 0.0, 0.5 * (d0 + d1), 0.5 * np.maximum(hi, 0.0))
             dtau = self.sigma * dsi * frac
-            depth = np.maximum(top - above_base, 0.0)  # below the column's top [m]
             if want_single:
                 tau_sun = self.sigma * depth / self._mu_sun
                 ss += dtau * np.exp(-taui - 0.5 * dtau) * np.exp(-tau_sun)
@@ -408,6 +410,7 @@ class CloudLayer:
             first += wk * depth
             wsum += wk
             taui += dtau
+            d0 = d1
         first = np.where(wsum > 0.0, first / np.where(wsum > 0.0, wsum, 1.0), 0.0)
         tau[idx], col_first[idx], single[idx] = taui, first / self.thickness_m, ss
         return tau, col_first, single
