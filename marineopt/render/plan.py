@@ -44,6 +44,15 @@ the scene needs it, with a reason and an estimated contribution:
     Smith's visibility falls), which a mean-plane probe with zero mean slope
     never sees.
 
+``clouds``
+    off at ``clouds.coverage`` 0, else on (the layer is seen directly and in reflections
+    and shades the sun); the reason gives the layer's transmittance towards the sun.
+``glare``
+    on when any pixel of a traced probe of the view (:data:`TRACED_PROBE_PIXELS`, 1
+    sample each) is brighter than display white at the render's exposure, or the sun disk
+    is in the frame (its luminance through any clouds); skipped otherwise, when the
+    post-process would change nothing.
+
 A scene forces any effect with ``[render.effects] name = "on" | "off"``.
 The thresholds are chosen so that a skipped effect stays below a CIE
 Delta E 2000 of 1 at the 99th percentile of pixels, which
