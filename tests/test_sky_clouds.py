@@ -47,6 +47,8 @@ def test_overcast_scene_has_no_sun_disk_and_refuses_clouds():
     assert np.all(lt.sun_radiance == 0.0)
     with pytest.raises(SceneError, match="clouds.coverage"):
         parse_scene({"sky": {"model": "overcast"}, "clouds": {"coverage": 0.5}})
+    with pytest.raises(SceneError, match="clouds.coverage"):
+        preset("tropical").replace(sky={"model": "overcast"})
     assert preset("storm").sky.model == "overcast"
 
 

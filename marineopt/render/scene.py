@@ -569,6 +569,13 @@ class Scene:
     render: Render = field(default_factory=Render)
     name: str = "scene"
 
+    def __post_init__(self) -> None:
+        if self.clouds.coverage > 0.0 and self.sky.model == "overcast":
+            raise SceneError(f"clouds.coverage = {_fmt(float(self.clouds.coverage))} with "
+                             "sky.model = \"overcast\": the overcast sky is fully clouded "
+                             "already; allowed: clouds.coverage = 0 for the overcast sky, or "
+                             "another sky model")
+
     def replace(self, **sections: Any) -> "Scene":
         """A copy with some sections replaced; a section may be given as a dict of field changes."""
         changes = {}
@@ -643,12 +650,7 @@ def parse_scene(data: dict[str, Any], *, name: str = "scene") -> Scene:
             raise SceneError(f"[{key}] is not a scene section; known sections: "
                              f"{', '.join(_SECTIONS)}")
     sections = {k: _build_section(k, cls, data[k]) for k, cls in _SECTIONS.items() if k in data}
-    scene = Scene(name=name, **sections)
-    if scene.clouds.coverage > 0.0 and scene.sky.model == "overcast":
-        raise SceneError(f"clouds.coverage = {_fmt(float(scene.clouds.coverage))} with "
-                         "sky.model = \"overcast\": the overcast sky is fully clouded already; "
-                         "allowed: clouds.coverage = 0 for the overcast sky, or another sky model")
-    return scene
+    return Scene(name=name, **sections)
 
 
 def load_scene(path: str | Path) -> Scene:
