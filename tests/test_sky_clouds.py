@@ -196,3 +196,31 @@ def test_glare_planned_and_visible_with_the_sun_in_view():
     on = render_scene(scene, plan=plan)
     off = render_scene(scene.replace(render={"effects": {"glare": "off"}}))
     assert _p99(off, on) > 1.0  # the halo around the sun is visible
+
+
+# --------------------------------------------------------------------------- CLI
+def test_cli_sky_draws_clouds_and_the_overcast(tmp_path):
+    import json
+
+    from click.testing import CliRunner
+
+    from marineopt.cli.main import main
+
+    run = CliRunner().invoke
+    sun = ["sky", "--sun-elevation", "30", "--sun-azimuth", "200", "--wavelengths", "5",
+           "--json"]
+    clear = json.loads(run(main, sun).output)
+    res = run(main, [*sun, "--cloud-coverage", "0.5", "--cloud-seed", "5", "--width", "32",
+                     "--out", str(tmp_path / "c.png")])
+    assert res.exit_code == 0, res.output
+    cloudy = json.loads(res.output)
+    assert (tmp_path / "c.png").is_file() and cloudy["cloud_coverage"] == 0.5
+    assert 0.0 <= cloudy["sun_transmittance_through_clouds"] <= 1.0
+    # sunlit clouds brighten the sky's diffuse light over the clear sky's
+    assert cloudy["horizontal_sky_illuminance_lux"] > clear["horizontal_sky_illuminance_lux"]
+    over = json.loads(run(main, [*sun, "--overcast"]).output)
+    assert over["sky_model"] == "CIE standard overcast"
+    bad = run(main, [*sun, "--overcast", "--cloud-coverage", "0.3"])
+    assert bad.exit_code == 2 and "exclude each other" in bad.output
+    bad = run(main, [*sun, "--cloud-base", "900"])
+    assert bad.exit_code == 2 and "--cloud-coverage" in bad.output
