@@ -227,8 +227,9 @@ def build_lighting(scene, wavelength_nm: FloatArray, *, sky_table: bool = True,
 
 
 def cloud_spec(scene) -> tuple | None:
-    """What the cloud layer of ``scene`` depends on (its section, its drift offset [m] and
-    the reference point [m]), hashable; None without clouds (coverage 0 or no section)."""
+    """What the cloud layer of ``scene`` depends on (its section, its drift offset [m], the
+    reference point [m] and the pixel angle [rad] it is filtered for), hashable; None without
+    clouds (coverage 0 or no section)."""
     from marineopt.sky.clouds import cloud_drift_speed_hsu1994
 
     c = getattr(scene, "clouds", None)
@@ -240,18 +241,21 @@ def cloud_spec(scene) -> tuple | None:
     to = math.radians(wind.waves_towards_deg)
     dist = speed * float(scene.surface.time_s)
     pos = scene.camera.position
-    return (c, (dist * math.sin(to), dist * math.cos(to)), (float(pos[0]), float(pos[1]), 0.0))
+    # the camera's pixel angle at the image centre [rad] (PinholeCamera.pixel_angle_rad)
+    pix = 2.0 * math.tan(math.radians(scene.camera.fov_deg) / 2.0) / scene.render.width
+    return (c, (dist * math.sin(to), dist * math.cos(to)), (float(pos[0]), float(pos[1]), 0.0),
+            pix)
 
 
 def cloud_layer(spec: tuple, sun_direction: FloatArray):
     """The :class:`marineopt.sky.clouds.CloudLayer` of a :func:`cloud_spec`."""
     from marineopt.sky.clouds import CloudLayer
 
-    c, offset, ref = spec
+    c, offset, ref, pix = spec
     layer = CloudLayer(c.coverage, c.base_m, c.thickness_m, c.seed,
                        feature_size_m=c.feature_size_m, offset_m=offset,
                        optical_thickness=c.optical_thickness, sun_direction=sun_direction,
-                       steps=c.march_steps)
+                       steps=c.march_steps, pixel_angle_rad=pix)
     #: where rays without an origin of their own see the layer from (the camera's foot) [m]
     layer.reference_point = np.asarray(ref, dtype=float)
     return layer

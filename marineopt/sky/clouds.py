@@ -27,8 +27,9 @@ the wind (``offset``).
 Along a view ray with cloud optical depth :math:`\tau_v` (the march) the sky behind is
 seen with transmittance :math:`e^{-\tau_v}`, and the cloud adds
 
-- *single scattering of the sun*, :math:`\sum_k \sigma\,\Delta s\,e^{-\tau_v(s_k)}\,
-  p_{HG}(\cos\gamma)\,E_\odot\,e^{-\tau_\odot(s_k)}` with the Henyey-Greenstein phase
+- *single scattering of the sun*, :math:`\int \sigma\,e^{-\tau_v(s)}\,
+  p_{HG}(\cos\gamma)\,E_\odot\,e^{-\tau_\odot(s)}\,ds` (integrated exactly over each
+  step for the piecewise-linear depth) with the Henyey-Greenstein phase
   function [5]_ of asymmetry :data:`CLOUD_ASYMMETRY_G` = 0.85, "typical for cloud droplets
   in visible radiation" [6]_, :math:`E_\odot` the sun's normal irradiance (the disk's
   radiance times its solid angle), :math:`\tau_\odot` the optical depth from the sample to
@@ -303,13 +304,15 @@ class CloudLayer:
         Unit vector towards the sun. [unitless]
     steps : int
         Ray-march steps through the layer.
+    pixel_angle_rad : float
+        The view's pixel angle: the field is filtered over each ray's footprint. [rad]
     """
 
     def __init__(self, coverage: float, base_m: float, thickness_m: float, seed: int, *,
                  feature_size_m: float, offset_m=(0.0, 0.0),
                  optical_thickness: float = CLOUD_OPTICAL_THICKNESS,
                  sun_direction=(0.0, 0.0, 1.0), steps: int = CLOUD_MARCH_STEPS,
-                 g: float = CLOUD_ASYMMETRY_G) -> None:
+                 g: float = CLOUD_ASYMMETRY_G, pixel_angle_rad: float = 0.0) -> None:
         self.coverage = float(coverage)
         self.base_m = float(base_m)
         self.thickness_m = float(thickness_m)
@@ -321,6 +324,7 @@ class CloudLayer:
         self.sun_direction = np.asarray(sun_direction, dtype=float)
         self.steps = int(steps)
         self.g = float(g)
+        self.pixel_angle_rad = float(pixel_angle_rad)
         self._lo, self._hi, self._mean_column = _thresholds(self.seed, self.coverage,
                                                             TURBULENCE_OCTAVES)
         self._shift = tuple(np.random.default_rng([self.seed, 1]).random(2) * 256.0)
@@ -374,8 +378,14 @@ class CloudLayer:
         if idx.size == 0:
             return tau, col_first, single
         oi, di, dsi, t0i = o[idx], d[idx], ds[idx], t0[idx]
-        # each node stands for its step's horizontal length of the field
-        width = dsi * np.sqrt(np.maximum(1.0 - di[:, 2] ** 2, 0.0))
+        # The field is filtered over a quarter of a step's horizontal length: the column is
+        # interpolated linearly between the nodes, which hides the finer octaves' aliasing;
+        # against 128 steps (a cloudy ocean view at 240 x 135) the p99 CIEDE2000 of 16 steps
+        # was 13.2 filtering over a whole step, 12.2 over half, 10.2 over a quarter
+        width = 0.25 * dsi * np.sqrt(np.maximum(1.0 - di[:, 2] ** 2, 0.0))
+        # and at least over the pixel's footprint on the layer (the pixel angle times the
+        # distance, stretched by 1/sin(elevation) along the view): no aliasing far out
+        foot_per_m = self.pixel_angle_rad / np.maximum(di[:, 2], 0.05)
 
         def depth_at(j):
             """Depth below the column's top at node j (negative: above the cloud). [m]"""
@@ -384,7 +394,8 @@ class CloudLayer:
             y = oi[:, 1] + di[:, 1] * sj
             # height above the sea along the straight ray over the spherical Earth
             h = np.sqrt(r * r + sj * sj + 2.0 * r * sj * di[:, 2]) - r + oi[:, 2]
-            return self.thickness_m * self.column(x, y, width) - (h - self.base_m)
+            w = np.maximum(width, sj * foot_per_m)
+            return self.thickness_m * self.column(x, y, w) - (h - self.base_m)
 
         taui = np.zeros(idx.size)
         first = np.zeros(idx.size)
@@ -402,8 +413,19 @@ class CloudLayer:
             depth = np.where(lo >= 0.0, 0.5 * (d0 + d1), 0.5 * np.maximum(hi, 0.0))
             dtau = self.sigma * dsi * frac
             if want_single:
-                tau_sun = self.sigma * depth / self._mu_sun
-                ss += dtau * np.exp(-taui - 0.5 * dtau) * np.exp(-tau_sun)
+                # Single scattering over the inside part, exactly for the linear depth: from
+                # depth A at its start to B at its end (length L), with the sun's optical
+                # depth sigma depth / mu_sun, int_0^L sigma e^{-sigma u} e^{-sigma (A + (B - A)
+                # u / L) / mu} du = sigma e^{-sigma A / mu} (1 - e^{-a L}) / a,
+                # a = sigma (1 + (B - A) / (mu L)).
+                dep_a = np.where(d0 >= 0.0, d0, 0.0)
+                dep_b = np.where(d1 >= 0.0, d1, 0.0)
+                length = dsi * frac
+                al = self.sigma * (length + (dep_b - dep_a) / self._mu_sun)  # a L
+                small = np.abs(al) < 1e-6
+                g = np.where(small, 1.0, -np.expm1(-al) / np.where(small, 1.0, al))
+                ss += (np.exp(-taui) * self.sigma * length * g
+                       * np.exp(-self.sigma * dep_a / self._mu_sun))
             # the depth below the top where the light seen is scattered, weighted by
             # each step's share of the opacity
             wk = np.exp(-taui) * -np.expm1(-dtau)
