@@ -30,8 +30,8 @@ seen with transmittance :math:`e^{-\tau_v}`, and the cloud adds
 - *single scattering of the sun*, :math:`\int \sigma\,e^{-\tau_v(s)}\,
   p_{HG}(\cos\gamma)\,E_\odot\,e^{-\tau_\odot(s)}\,ds` (integrated exactly over each
   step for the piecewise-linear depth) with the Henyey-Greenstein phase
-  function [5]_ of asymmetry :data:`CLOUD_ASYMMETRY_G` = 0.85, "typical for cloud droplets
-  in visible radiation" [6]_, :math:`E_\odot` the sun's normal irradiance (the disk's
+  function [5]_ of asymmetry :data:`CLOUD_ASYMMETRY_G` = 0.85 (cloud droplets "typically
+  have asymmetry factors ~0.85 for visible radiation" [6]_), :math:`E_\odot` the sun's normal irradiance (the disk's
   radiance times its solid angle), :math:`\tau_\odot` the optical depth from the sample to
   the column's top towards the sun (the local column stands in for its neighbours);
 - *multiple scattering* as a Lambertian cloud base of radiance
@@ -71,7 +71,8 @@ References
 .. [8] libRadtran user area, "Converting cloud water path to cloud optical depth"
    (geometric optics limit, tau = 3/2 CWP / r_eff),
    http://libradtran.org/doku.php?id=user_area:converting_cloud_water_path_to_cloud_optical_depth.
-.. [9] A. A. Kokhanovsky, "Cloud Optics," Springer, 2006, ch. 1 (w = 100 g m^-2).
+.. [9] A. A. Kokhanovsky, "Cloud Optics," Springer, 2006 (w = 100 g m^-2, "a typical value
+   for cloudy media").
 .. [10] IPRT intercomparison, case D5 "Liquid water cloud layer" (effective radius 10 um),
    https://www.meteo.physik.uni-muenchen.de/~iprt/.
 """
