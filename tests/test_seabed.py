@@ -186,7 +186,9 @@ def test_textured_path_reproduces_the_uniform_bottom(transport):
     # decomposition (water column + bottom point) equals eq. (6)'s uniform bottom.
     scene = preset("tropical").replace(water={"bottom_type": "uniform", "bottom_albedo": 0.4,
                                               "bottom_grain_size_mm": 0.0,
-                                              "transport": transport})
+                                              "transport": transport},
+                                       clouds={"coverage": 0.0})  # clouds: reflections would
+    # see them from each hit point, which the plain path takes from the reference point
     light = _lighting(scene)
     ps = traced_surface(scene, waves=True, choppy=False, foam=False)
     bed = sb.build_seabed(scene, light, ps, caustics=False)

@@ -161,7 +161,8 @@ def trace_rays(scene, plan, effects, lighting, psurf, origin, d, pix, stats, *, 
     for c0 in range(0, d.shape[0], SHADE_RAYS):
         c1 = min(d.shape[0], c0 + SHADE_RAYS)
         rad[c0:c1] = _shade_hits(plan, effects, lighting, psurf, d[c0:c1], hit.hit[c0:c1],
-                            hit.position[c0:c1], hit.t[c0:c1], pix, stats, seabed)
+                            hit.position[c0:c1], hit.t[c0:c1], pix, stats, seabed,
+                            origin=origin)
     t_c = time.perf_counter()
     stats["seconds_intersect"] += t_b - t_a
     stats["seconds_shade"] += t_c - t_b
@@ -169,12 +170,12 @@ def trace_rays(scene, plan, effects, lighting, psurf, origin, d, pix, stats, *, 
 
 
 def _shade_hits(plan, effects, lighting, psurf, d, hit, position, t_hit, pix, stats,
-                seabed=None) -> FloatArray:
+                seabed=None, origin=None) -> FloatArray:
     """XYZ radiance of rays ``d`` with known surface hits (``hit``, ``position``, ``t_hit``)."""
     rad = np.empty((d.shape[0], 3))
     sky = ~hit
     if np.any(sky):
-        rad[sky] = shade_sky(lighting, d[sky], xyz=True)
+        rad[sky] = shade_sky(lighting, d[sky], xyz=True, origin=origin)
     idx = np.nonzero(hit)[0]
     if idx.size:
         dh = d[idx]
