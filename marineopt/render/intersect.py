@@ -51,6 +51,7 @@ import numpy as np
 from marineopt._typing import FloatArray
 
 __all__ = [
+    "SlopeLayer",
     "FilteredSlopes",
     "Hit",
     "PeriodicSurface",
@@ -152,6 +153,90 @@ class FilteredSlopes(NamedTuple):
     foam: FloatArray
 
 
+def _moment_pyramid(level0: np.ndarray) -> list[np.ndarray]:
+    """Mip pyramid of per-node moments (2 x 2 box averages down to one node)."""
+    pyramid = [level0]
+    cur = level0
+    while cur.shape[0] > 1:
+        cur = 0.25 * (cur[0::2, 0::2] + cur[1::2, 0::2] + cur[0::2, 1::2] + cur[1::2, 1::2])
+        pyramid.append(cur)
+    return pyramid
+
+
+def _sample_pyramid_level(pyr, lev: int, u0, v0):
+    s = 2.0 ** lev
+    off = (s - 1.0) / 2.0
+    grid = pyr[lev]
+    dt = grid.dtype.type
+    return bilinear_periodic(grid, (u0 - dt(off)) * dt(1.0 / s), (v0 - dt(off)) * dt(1.0 / s))
+
+
+@dataclass(frozen=True)
+class SlopeLayer:
+    """A finer FFT cascade as the ray caster sees it: a periodic slope field of its own
+    period with a mip pyramid of slope moments (``sx, sy, sx^2, sy^2, sx sy``, float32).
+
+    The marcher intersects the coarse cascade's heights only; a layer adds its slopes
+    (and, through its pyramid, their variance over a pixel's footprint) to the coarse
+    surface's, as production ocean renderers normal-map their finest cascades. Its
+    heights, a few centimetres, are kept for :meth:`height_at` (the mesh export).
+    """
+
+    size_m: float
+    cell_m: float
+    height: np.ndarray
+    pyramid: tuple[np.ndarray, ...]
+    #: Per-axis slope variance and covariance over the whole patch (the top level). [unitless]
+    total: tuple[float, float, float, float, float]
+
+    @classmethod
+    def from_grids(cls, height, slope_x, slope_y, *, size_m: float) -> "SlopeLayer":
+        """From N x N grids (``[iy, ix]``) of height [m] and slopes [unitless]."""
+        h = np.asarray(height, dtype=np.float64)
+        sx = np.asarray(slope_x, dtype=np.float64)
+        sy = np.asarray(slope_y, dtype=np.float64)
+        level0 = np.stack([sx, sy, sx * sx, sy * sy, sx * sy], axis=-1)
+        pyr = tuple(np.ascontiguousarray(a, dtype=np.float32) for a in _moment_pyramid(level0))
+        top = tuple(float(v) for v in pyr[-1][0, 0])
+        return cls(float(size_m), float(size_m) / h.shape[0], h.astype(np.float32), pyr,
+                   top)  # type: ignore[arg-type]
+
+    def moments(self, x: FloatArray, y: FloatArray, footprint_m: FloatArray) -> np.ndarray:
+        """``(M, 5)`` float32 slope moments over square footprints of side ``footprint_m`` [m]
+        (trilinear in the pyramid; footprints of a patch or more take its whole-patch values
+        without a lookup)."""
+        n_levels = len(self.pyramid)
+        n = self.pyramid[0].shape[0]
+        out = np.empty(x.shape + (5,), dtype=np.float32)
+        out[...] = np.asarray(self.total, dtype=np.float32)
+        with np.errstate(divide="ignore"):
+            level = np.log2(np.maximum(footprint_m, 1e-300) / self.cell_m)
+        near = level < n_levels - 1.0
+        if not np.any(near):
+            return out
+        level = np.maximum(level[near], 0.0)
+        l0 = np.floor(level).astype(np.int64)
+        w = (level - l0).astype(np.float32)[:, None]
+        u0 = np.mod(x[near] / self.cell_m, n).astype(np.float32)
+        v0 = np.mod(y[near] / self.cell_m, n).astype(np.float32)
+        res = np.empty((u0.size, 5), dtype=np.float32)
+        for lev in np.unique(l0):
+            m = l0 == lev
+            a = _sample_pyramid_level(self.pyramid, int(lev), u0[m], v0[m])
+            b = _sample_pyramid_level(self.pyramid, int(lev) + 1, u0[m], v0[m])
+            b -= a
+            b *= w[m]
+            b += a
+            res[m] = b
+        out[near] = res
+        return out
+
+    def height_at(self, x: FloatArray, y: FloatArray) -> FloatArray:
+        """Bilinear height at world positions (tiled with the layer's period). [m]"""
+        return bilinear_periodic(self.height.astype(np.float64), np.asarray(x) / self.cell_m,
+                                 np.asarray(y) / self.cell_m)
+
+
 @dataclass(frozen=True)
 class PeriodicSurface:
     """A periodic height field with a mip pyramid of slope moments.
@@ -171,15 +256,18 @@ class PeriodicSurface:
     max_slope: float
     pyramid: tuple[FloatArray, ...]
     subgrid_slope_variance: float
+    #: Finer cascades (:class:`SlopeLayer`) whose slopes add to the coarse grid's.
+    detail: tuple = ()
 
     @classmethod
     def from_grids(cls, height, slope_x, slope_y, *, size_m: float, x0_m: float = 0.0,
-                   y0_m: float = 0.0, foam=None, subgrid_slope_variance: float = 0.0
-                   ) -> "PeriodicSurface":
+                   y0_m: float = 0.0, foam=None, subgrid_slope_variance: float = 0.0,
+                   detail: tuple = ()) -> "PeriodicSurface":
         """Build from N x N grids (``[iy, ix]``) of height [m], slopes [unitless], foam [bool].
 
         ``subgrid_slope_variance`` is the slope variance per axis of the waves
-        shorter than the grid resolves. [unitless]
+        shorter than the grid (and the ``detail`` cascades, :class:`SlopeLayer`)
+        resolve. [unitless]
         """
         height = np.ascontiguousarray(height, dtype=np.float64)
         n = height.shape[0]
@@ -208,7 +296,8 @@ class PeriodicSurface:
                                      gx1 * gx1 + gy * gy, gx1 * gx1 + gy1 * gy1])
         max_slope = float(math.sqrt(corner2.max()) / dx)
         return cls(float(size_m), dx, float(x0_m), float(y0_m), height, float(height.min()),
-                   float(height.max()), max_slope, tuple(pyramid), float(subgrid_slope_variance))
+                   float(height.max()), max_slope, tuple(pyramid), float(subgrid_slope_variance),
+                   tuple(detail))
 
     @property
     def resolution(self) -> int:
@@ -286,6 +375,17 @@ class PeriodicSurface:
         var_x = np.maximum(out[..., _CH_SXX] - sx * sx, 0.0) + sub
         var_y = np.maximum(out[..., _CH_SYY] - sy * sy, 0.0) + sub
         cov = out[..., _CH_SXY] - sx * sy
+        if self.detail:
+            # independent cascades: slopes add, and so do their variances over the footprint
+            sx, sy = sx.copy(), sy.copy()
+            for layer in self.detail:
+                m = layer.moments(x, y, fp).astype(float)
+                lx, ly = m[..., 0], m[..., 1]
+                sx += lx
+                sy += ly
+                var_x += np.maximum(m[..., 2] - lx * lx, 0.0)
+                var_y += np.maximum(m[..., 3] - ly * ly, 0.0)
+                cov += m[..., 4] - lx * ly
         lim = 0.999 * np.sqrt(var_x * var_y)
         cov = np.clip(cov, -lim, lim)
         return FilteredSlopes(sx, sy, var_x, var_y, cov, np.clip(out[..., _CH_FOAM], 0.0, 1.0))

@@ -7,6 +7,16 @@ the scene needs it, with a reason and an estimated contribution:
     none at zero wind (a mirror).
 ``choppy``
     only with a choppiness above 0.
+``cascades``
+    the finer FFT cascades (:mod:`marineopt.waves.cascades`, up to
+    ``surface.cascades``): cascade c carries waves from twice the previous
+    cascade's cell down; it is used when the smallest pixel footprint on the
+    sea in view (a probe of mean-plane hits, the image's bottom row included) is
+    under :data:`CASCADE_FOOTPRINT_WAVELENGTHS` of its longest waves. Otherwise
+    all its waves are smaller than a pixel everywhere: the footprint filter
+    would turn them into slope variance, which the Cox & Munk remainder carries
+    anyway (the remainder shrinks by exactly what the cascades resolve), so
+    skipping them changes nothing visible (``tests/test_cascades.py`` renders it).
 ``foam``
     what the view sees of the foam mask: the scene's surface (the same one the
     renderer uses, Monahan's coverage placed by paper eq. 2 on the breaking
@@ -63,6 +73,8 @@ import numpy as np
 from marineopt.render.scene import EFFECTS
 
 __all__ = [
+    "CASCADE_FOOTPRINT_WAVELENGTHS",
+    "min_footprint_m",
     "QUALITY_SETTINGS",
     "RELATIVE_LUMINANCE_THRESHOLD",
     "FOAM_PIXEL_THRESHOLD",
@@ -100,6 +112,12 @@ QUALITY_SETTINGS: dict[str, dict[str, Any]] = {
 #: A relative change dY/Y moves CIE L* by (116/3) Y^(1/3) dY/Y, at most 0.39 for
 #: dY/Y = 0.01 at display white (Y = 1), well under Delta E 2000 = 1.
 RELATIVE_LUMINANCE_THRESHOLD = 0.01
+
+#: A finer cascade is used when the smallest pixel footprint in view is below this many
+#: of its longest wavelengths (2 cells of the cascade before it). At one wavelength the
+#: box filter of the footprint already averages its slopes to their variance; the factor
+#: 2 is a margin for the probe (mean-plane hits, not the pixels' exact footprints).
+CASCADE_FOOTPRINT_WAVELENGTHS = 2.0
 
 #: Foam is skipped when the pixels it visibly changes are fewer than this fraction
 #: of the image: half the 1 % that the 99th percentile ignores, the factor 2 a margin
@@ -214,6 +232,8 @@ class RenderPlan:
     spp: int
     effects: dict[str, EffectDecision] = field(default_factory=dict)
     occlusion_rays: bool = False
+    #: FFT cascades the surface uses (1: the single patch; ``cascades`` effect).
+    cascades: int = 1
     #: The in-water model (``water.transport``: "paper" or "rte") and why.
     transport: str = "paper"
     transport_reason: str = ""
@@ -227,6 +247,7 @@ class RenderPlan:
         return {"quality": self.quality, "intersection": self.intersection,
                 "wavelengths": self.wavelengths, "samples_per_pixel": self.spp,
                 "occlusion_rays": self.occlusion_rays,
+                "fft_cascades": self.cascades,
                 "in_water_model": {"transport": self.transport,
                                    "reason": self.transport_reason},
                 "effects": {k: v.as_dict() for k, v in self.effects.items()}}
@@ -338,6 +359,7 @@ def plan_scene(scene, *, lighting=None) -> RenderPlan:
     intersection = q["intersection"] if r.intersection == "auto" else r.intersection
     plan = _Decisions(r.effects)
     _decide_waves(scene, plan)
+    n_cascades = _decide_cascades(scene, plan)
     # The renderer's own lighting (its wavelength grid and sky table; cached by
     # build_lighting, so the render that follows reuses it): the traced probe
     # renders pixels exactly as the renderer will, and the other probes share it.
@@ -350,13 +372,13 @@ def plan_scene(scene, *, lighting=None) -> RenderPlan:
         # The renderer's own surface (traced_surface caches it, so the render reuses it
         # when foam is planned); foam placed when Monahan's coverage is above zero.
         psurf = traced_surface(scene, waves=True, choppy=plan.enabled("choppy"),
-                               foam=cov > 0.0)
+                               foam=cov > 0.0, cascades=n_cascades)
     _decide_foam(scene, plan, lighting, psurf, cov)
     cam = _decide_glint_and_bottom(scene, plan, lighting)
     spp = _decide_sampling(scene, plan, cam, lighting, render_lighting, psurf, intersection)
     effects = {name: plan.effects[name] for name in EFFECTS}  # every effect, in EFFECTS order
     return RenderPlan(r.quality, intersection, int(wavelengths), int(spp), effects,
-                      occlusion_rays=bool(q["occlusion_rays"]),
+                      occlusion_rays=bool(q["occlusion_rays"]), cascades=n_cascades,
                       transport=scene.water.transport,
                       transport_reason=_transport_reason(scene, plan))
 
@@ -397,6 +419,52 @@ def _decide_waves(scene, plan: _Decisions) -> None:
     plan.decide("choppy", chop > 0.0,
                 f"choppiness {chop:g}" + (" (no horizontal displacement)" if chop <= 0 else ""),
                 chop, "choppiness", requires="waves")
+
+
+def min_footprint_m(scene) -> float:
+    """Smallest pixel footprint [m] on the mean sea plane in view (inf without sea in view):
+    a probe grid of the image and its bottom row, the renderer's ``t pix / |d_z|``."""
+    from marineopt.render.camera import camera_for_scene
+
+    cam = camera_for_scene(scene)
+    gx, gy = _probe_grid(cam, FOAM_PROBE_COLUMNS)
+    bx = np.linspace(0.5, cam.width - 0.5, min(cam.width, FOAM_PROBE_COLUMNS))
+    gx = np.concatenate([gx, bx, bx])
+    gy = np.concatenate([gy, np.full(bx.size, cam.height - 0.5), np.full(bx.size, 0.5)])
+    _, _, _, fp = _sea_hits(cam, None, gx, gy)
+    return float(fp.min()) if fp.size else math.inf
+
+
+def _decide_cascades(scene, plan: _Decisions) -> int:
+    """The finer FFT cascades the view resolves (see the module notes); returns the count."""
+    from marineopt.waves.cascades import cascade_sizes
+
+    s = scene.surface
+    wanted = s.cascades
+    if wanted <= 1 or not plan.enabled("waves"):
+        plan.decide("cascades", False, f"surface.cascades = {wanted}: the single FFT patch"
+                    if wanted <= 1 else "no waves", 1.0, "cascades", requires="waves")
+        return 1
+    sizes = cascade_sizes(s.size_m, wanted)
+    res = [s.resolution] + [s.cascade_resolution] * (wanted - 1)
+    fp = min_footprint_m(scene)
+    used = 1
+    for c in range(1, wanted):
+        longest = 2.0 * sizes[c - 1] / res[c - 1]
+        if fp < CASCADE_FOOTPRINT_WAVELENGTHS * longest:
+            used = c + 1
+        else:
+            break
+    cells = ", ".join(f"{2.0 * L / n:.3g} m" for L, n in zip(sizes, res))
+    reason = (f"smallest pixel footprint in view {fp:.3g} m; shortest waves of the "
+              f"{wanted} cascades {cells}: {used} of them "
+              f"carry waves longer than 1/{CASCADE_FOOTPRINT_WAVELENGTHS:g} of it"
+              + ("" if used > 1 else " (the finer ones are all sub-pixel: left to Cox-Munk)"))
+    plan.decide("cascades", used > 1, reason, float(used), "cascades", requires="waves")
+    if not plan.enabled("cascades"):
+        return 1
+    # forced on: all of the scene's cascades (what the skipped ones would add is then seen)
+    return wanted if plan.effects["cascades"].forced else used
 
 
 def _decide_foam(scene, plan: _Decisions, lighting, psurf, cov: float) -> None:

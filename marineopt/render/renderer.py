@@ -183,7 +183,7 @@ def render_scene(scene, *, plan: RenderPlan | None = None,
     wl = wavelength_grid(plan.wavelengths)
     lighting = build_lighting(scene, wl)
     psurf = traced_surface(scene, waves=plan.enabled("waves"), choppy=plan.enabled("choppy"),
-                           foam=plan.enabled("foam"))
+                           foam=plan.enabled("foam"), cascades=plan.cascades)
     cam = camera_for_scene(scene)
     if cam.position[2] <= psurf.h_max:
         field = ("camera.height_m" if scene.camera.position_m is None

@@ -56,6 +56,7 @@ TRANSPORT_MODELS = ("paper", "rte")
 EFFECTS = (
     "waves",
     "choppy",
+    "cascades",
     "foam",
     "glint",
     "bottom",
@@ -389,6 +390,12 @@ class Surface:
     spectrum: str = "jonswap"
     spreading: str = "cos2s"
     choppiness: float = 0.0
+    #: FFT cascades (1: the single patch; 2-3 add patches smaller by e^2 each, carrying
+    #: the shorter waves: :mod:`marineopt.waves.cascades`); the planner uses as many as
+    #: the view resolves.
+    cascades: int = 3
+    #: Cells per side of the finer cascades (a power of two).
+    cascade_resolution: int = 256
 
     def __post_init__(self) -> None:
         _number("surface.size_m", self.size_m, 1.0, 10_000.0)
@@ -401,6 +408,11 @@ class Surface:
         _choice("surface.spectrum", self.spectrum, SPECTRA)
         _choice("surface.spreading", self.spreading, SPREADINGS)
         _number("surface.choppiness", self.choppiness, 0.0, 2.0)
+        _integer("surface.cascades", self.cascades, 1, 3)
+        _integer("surface.cascade_resolution", self.cascade_resolution, 128, 1024)
+        if self.cascade_resolution & (self.cascade_resolution - 1):
+            raise SceneError(f"surface.cascade_resolution = {self.cascade_resolution} is not a "
+                             "power of two in [128, 1024]")
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ import numpy as np
 from marineopt.render.intersect import PeriodicSurface, bilinear_periodic
 from marineopt.waves.sea import is_calm_wind
 
-__all__ = ["SceneSurface", "surface_for_scene", "periodic_surface", "build_wave_field", "scene_sea",
+__all__ = ["SceneSurface", "surface_for_scene", "build_cascades", "periodic_surface", "build_wave_field", "scene_sea",
            "shallow_water_note",
            "foam_coverage", "subgrid_slope_variance"]
 
@@ -41,6 +41,9 @@ class SceneSurface(NamedTuple):
     wave_field: object
     sample: object
     foam: np.ndarray
+    #: The finer cascades (:mod:`marineopt.waves.cascades`) as ``(WaveField,
+    #: SurfaceSample)`` pairs, empty when the plan uses one cascade.
+    detail: tuple = ()
 
 
 def build_wave_field(scene, *, waves: bool = True):
@@ -62,6 +65,24 @@ def build_wave_field(scene, *, waves: bool = True):
         return WaveField.from_spectrum(sea.omega_spectrum, sea.spreading, size_m=s.size_m,
                                        resolution=s.resolution, seed=s.seed,
                                        depth_m=sea.depth_m)
+
+
+def build_cascades(scene, cascades: int):
+    """The scene's :class:`~marineopt.waves.cascades.CascadeSet` of ``cascades`` cascades
+    (at a wind above zero; 1 is :func:`build_wave_field`'s field)."""
+    from marineopt.waves.cascades import CascadeSet
+    from marineopt.waves.synthesis import GridResolutionWarning
+
+    s = scene.surface
+    sea = scene_sea(scene)
+    with warnings.catch_warnings():
+        if sea.depth_limited:  # as in build_wave_field
+            warnings.simplefilter("ignore", GridResolutionWarning)
+        return CascadeSet.from_spectrum(sea.omega_spectrum, sea.spreading, size_m=s.size_m,
+                                        resolution=s.resolution, seed=s.seed,
+                                        cascades=cascades,
+                                        cascade_resolution=s.cascade_resolution,
+                                        depth_m=sea.depth_m)
 
 
 def scene_sea(scene):
@@ -129,7 +150,15 @@ def surface_for_scene(scene, *, plan=None) -> SceneSurface:
         from marineopt.render.plan import plan_scene
 
         plan = plan_scene(scene)
-    field = build_wave_field(scene, waves=plan.enabled("waves"))
+    n_cascades = int(getattr(plan, "cascades", 1))
+    detail: tuple = ()
+    if (n_cascades > 1 and plan.enabled("waves")
+            and not is_calm_wind(scene.wind.speed_m_s)):
+        cs = build_cascades(scene, n_cascades)
+        field = cs.fields[0]
+        detail = tuple((f, f.sample(scene.surface.time_s)) for f in cs.fields[1:])
+    else:
+        field = build_wave_field(scene, waves=plan.enabled("waves"))
     chop = scene.surface.choppiness if plan.enabled("choppy") else 0.0
     sample = field.sample(scene.surface.time_s, choppiness=chop)
     n = scene.surface.resolution
@@ -143,21 +172,25 @@ def surface_for_scene(scene, *, plan=None) -> SceneSurface:
             foam = np.zeros((n, n), dtype=bool)
     else:
         foam = np.zeros((n, n), dtype=bool)
-    return SceneSurface(field, sample, foam)
+    return SceneSurface(field, sample, foam, detail)
 
 
-def subgrid_slope_variance(scene, wave_field) -> float:
+def subgrid_slope_variance(scene, wave_field, detail_fields=()) -> float:
     r"""Slope variance per axis of the waves shorter than the grid resolves. [unitless]
 
     Cox & Munk's (1954) clean-surface total mean-square slope
     (:func:`marineopt.waves.statistics.mean_square_slope_cox_munk1954`) minus
-    the grid's resolved expected mean-square slope, split evenly between the axes (an isotropic remainder: the capillary and short gravity
-    waves are much less directional than the peak). 0 at zero wind.
+    the grid's resolved expected mean-square slope, and minus that of the finer
+    cascades ``detail_fields`` (so no slope is counted twice: what the cascades
+    resolve leaves the statistical remainder), split evenly between the axes (an
+    isotropic remainder: the capillary and short gravity waves are much less
+    directional than the peak). 0 at zero wind.
     """
     if getattr(wave_field, "is_flat", False) or is_calm_wind(scene.wind.speed_m_s):
         return 0.0
     total = _cox_munk_mss(scene.wind.speed_m_s)
-    resolved = float(wave_field.mss_expected)
+    resolved = float(wave_field.mss_expected) + sum(float(f.mss_expected)
+                                                    for f in detail_fields)
     return max(total - resolved, 0.0) / 2.0
 
 
@@ -220,7 +253,13 @@ def periodic_surface(scene, surf: SceneSurface) -> PeriodicSurface:
         sy = np.asarray(sample.slope_y, float)
     x0 = float(sample.x_m[0])
     y0 = float(sample.y_m[0])
+    from marineopt.render.intersect import SlopeLayer
+
+    layers = tuple(SlopeLayer.from_grids(ds.height, ds.slope_x, ds.slope_y, size_m=ds.size_m)
+                   for _, ds in surf.detail)
     return PeriodicSurface.from_grids(h, sx, sy, size_m=sample.size_m, x0_m=x0, y0_m=y0,
                                       foam=foam,
                                       subgrid_slope_variance=subgrid_slope_variance(
-                                          scene, surf.wave_field))
+                                          scene, surf.wave_field,
+                                          [f for f, _ in surf.detail]),
+                                      detail=layers)

@@ -40,28 +40,29 @@ FOOTPRINT_SCALE = 1.0
 OCCLUSION_RAY_MAX_FOOTPRINT_CELLS = 1.0
 
 
-def traced_surface(scene, *, waves: bool, choppy: bool, foam: bool) -> PeriodicSurface:
+def traced_surface(scene, *, waves: bool, choppy: bool, foam: bool,
+                   cascades: int = 1) -> PeriodicSurface:
     """The ray caster's surface of ``scene`` with the planned waves, choppiness and foam.
 
     :func:`~marineopt.render.surface.surface_for_scene` then
     :func:`~marineopt.render.surface.periodic_surface`, cached (a few entries) on
     the scene sections the surface depends on (wind, temperatures, water,
-    surface) and the three switches: the planner's probe and the render that
-    follows share one surface, and renders of one scene with different shading
-    effects reuse it. Treat it as read-only.
+    surface) and the three switches and the planned number of FFT cascades: the
+    planner's probe and the render that follows share one surface, and renders of
+    one scene with different shading effects reuse it. Treat it as read-only.
     """
     return _traced_surface_cached(scene.wind, scene.temperatures, scene.water, scene.surface,
-                                  bool(waves), bool(choppy), bool(foam))
+                                  bool(waves), bool(choppy), bool(foam), int(cascades))
 
 
 @functools.lru_cache(maxsize=4)
 def _traced_surface_cached(wind, temperatures, water, surface, waves: bool, choppy: bool,
-                           foam: bool) -> PeriodicSurface:
+                           foam: bool, cascades: int = 1) -> PeriodicSurface:
     from marineopt.render.scene import Scene
 
     scene = Scene(wind=wind, temperatures=temperatures, water=water, surface=surface)
     switches = {"waves": waves, "choppy": choppy, "foam": foam}
-    plan = SimpleNamespace(enabled=switches.__getitem__)
+    plan = SimpleNamespace(enabled=switches.__getitem__, cascades=cascades)
     return periodic_surface(scene, surface_for_scene(scene, plan=plan))
 
 

@@ -494,7 +494,8 @@ class WaveField:
     def from_spectrum(cls, omega_spectrum: Callable, spreading: Callable, *, size_m, resolution,
                       seed, depth_m: float = np.inf, dtype=np.float64,
                       loop_period_s: float | None = None,
-                      shortest_wavelength_m: float | None = None) -> "WaveField":
+                      shortest_wavelength_m: float | None = None,
+                      band_rad_m: tuple[float, float] | None = None) -> "WaveField":
         r"""A seeded random surface from a directional spectrum (after Tessendorf [3]_).
 
         Parameters
@@ -523,6 +524,12 @@ class WaveField:
         shortest_wavelength_m : float, optional
             For ``resolution="auto"``; also the cut-off of the reference
             mean-square slope (default: the grid's largest wave number). [m]
+        band_rad_m : (float, float), optional
+            Keep only the wave numbers ``k_lo <= |k| < k_hi`` (one cascade of a
+            multi-scale surface, :mod:`marineopt.waves.cascades`); the amplitudes
+            drawn for the other cells are discarded, so a band of a seed's field is
+            exactly that field with the rest of its spectrum removed; the reference
+            mean-square slope is then cut at ``k_hi``. [rad m^-1]
 
         Returns
         -------
@@ -582,7 +589,12 @@ class WaveField:
                 f"grid spacing {size / n:.3g} m does not resolve the shortest wavelength "
                 f"{shortest_wavelength_m:g} m (needs N >= {2 * size / shortest_wavelength_m:.0f})",
                 GridResolutionWarning, stacklevel=2)
-        phi, _, _, _ = _phi_grid(omega_spectrum, spreading, size, n, depth_m)
+        phi, _, _, k_grid = _phi_grid(omega_spectrum, spreading, size, n, depth_m)
+        if band_rad_m is not None:
+            k_lo, k_hi = (float(v) for v in band_rad_m)
+            if not (0.0 <= k_lo < k_hi):
+                raise ValueError(f"band_rad_m must be 0 <= k_lo < k_hi (got {band_rad_m!r})")
+            phi = np.where((k_grid >= k_lo) & (k_grid < k_hi), phi, 0.0)
         dk = 2.0 * np.pi / size
         rng = np.random.default_rng(seed)
         xi = rng.standard_normal((2, n, n))
@@ -597,6 +609,8 @@ class WaveField:
         field._set_expectations(power, kx_half[None, :], k1[:, None])
         k_cut = (2.0 * np.pi / shortest_wavelength_m if shortest_wavelength_m
                  else np.sqrt(2.0) * np.pi * n / size)
+        if band_rad_m is not None:
+            k_cut = min(k_cut, float(band_rad_m[1]))
         field.m0_spectrum_m2, field.mss_spectrum = _continuous_moments(
             omega_spectrum, omega_p, depth_m, k_cut)
         field.mss_reference_k = float(k_cut)
