@@ -208,8 +208,11 @@ def test_small_close_view_plans_multisampling():
     assert "sub-pixel surface detail" in p.effects["multisampling"].reason
     # the same view at 960 x 540 (pixels 20 times finer than the cells): the surface detail
     # alone asks for no multisampling (reflection occlusion off: balanced traces binary
-    # occlusion rays, whose per-sample noise is a reason of its own to multisample)
-    fine = _close_steep(render={"width": 960, "height": 540,
+    # occlusion rays, whose per-sample noise is a reason of its own to multisample). One
+    # FFT cascade: the finer ones carry waves down to a few centimetres, at the scale of
+    # these pixels, which is sub-pixel detail multisampling is for.
+    fine = _close_steep(surface={"cascades": 1},
+                        render={"width": 960, "height": 540,
                                 "effects": {"reflection_occlusion": "off"}})
     assert not plan_scene(fine).enabled("multisampling")
 
