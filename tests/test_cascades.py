@@ -266,3 +266,29 @@ def test_cascades_show_in_the_near_field_at_480x270():
     key = auto_key(off.xyz[..., 1])
     de = colour.delta_E(_lab(off.xyz, key), _lab(on.xyz, key), method="CIE 2000")
     assert np.mean(de[135:] >= 1.0) > 0.5
+
+
+# ----------------------------------------------------------------------------- mesh
+def test_mesh_writes_the_combined_surface(tmp_path):
+    """``marineopt mesh`` of a scene writes the render's multi-scale surface: at every vertex
+    the coarse cascade's height plus each finer cascade's, looked up as the renderer's
+    layers do (its surface, built by the planner's choice for the scene's view)."""
+    import pyvista as pv
+    from click.testing import CliRunner
+
+    from marineopt.cli.main import main
+    from marineopt.render.scene import scene_to_toml
+
+    scene = _scene()
+    path = tmp_path / "near.toml"
+    path.write_text(scene_to_toml(scene))
+    out = tmp_path / "near.vts"
+    result = CliRunner().invoke(main, ["mesh", str(path), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    ps = traced_surface(scene, waves=True, choppy=False, foam=False, cascades=3)
+    n = ps.resolution
+    xx, yy = np.meshgrid(np.arange(n) * ps.cell_m, np.arange(n) * ps.cell_m)
+    expected = ps.height + sum(layer.height_at(xx, yy) for layer in ps.detail)
+    got = np.asarray(pv.read(str(out)).point_data["height"]).reshape(n, n)
+    np.testing.assert_allclose(got, expected, atol=1e-5)  # float32 layer heights
+    assert np.std(got - ps.height) > 1e-3  # the finer cascades are in it

@@ -65,14 +65,16 @@ def test_sequence_is_all_or_nothing_and_never_overwrites(runner, tmp_path):
 
 def test_scene_file_gives_the_render_surface(runner, tmp_path):
     from marineopt.render.scene import load_scene
-    from marineopt.render.surface import surface_for_scene
+    from marineopt.render.surface import combined_sample, surface_for_scene
 
     scene_path = tmp_path / "s.toml"
     scene_path.write_text(SCENE)
     out = tmp_path / "s.obj"
     result = runner.invoke(main, ["mesh", str(scene_path), "-o", str(out)])
     assert result.exit_code == 0, result.output
-    ref = surface_for_scene(load_scene(scene_path)).sample.positions.reshape(-1, 3)
+    surf = surface_for_scene(load_scene(scene_path))
+    # the render's surface: cascade 0 and the finer cascades its view plans
+    ref = combined_sample(surf.sample, [ds for _, ds in surf.detail]).positions.reshape(-1, 3)
     t = trimesh.load(str(out), force="mesh")
     assert len(t.vertices) == 256
     np.testing.assert_allclose(t.bounds, [ref.min(axis=0), ref.max(axis=0)], atol=1e-5)

@@ -32,14 +32,16 @@ _TIME_MAX_S = 1e6
 class _Source:
     """Yields (sample, foam) per time for either source; one wave field for all frames."""
 
-    def __init__(self, field, choppiness, coverage, default_time, first=None):
+    def __init__(self, field, choppiness, coverage, default_time, first=None, detail=()):
         self.field = field
+        self.detail = tuple(detail)  # finer cascades' wave fields (added to every frame)
         self.choppiness = choppiness
         self.coverage = coverage
         self.default_time = default_time
         self._first = first  # (time, sample, foam) already computed by surface_for_scene
 
     def at(self, time_s, with_foam):
+        from marineopt.render.surface import combined_sample
         from marineopt.waves.synthesis import place_foam
 
         if self._first is not None and self._first[0] == time_s:
@@ -47,12 +49,13 @@ class _Source:
             return sample, (foam if with_foam else None)
         sample = self.field.sample(time_s, choppiness=self.choppiness)
         foam = place_foam(sample, self.coverage) if with_foam else None
-        return sample, foam
+        detail = [f.sample(time_s) for f in self.detail]
+        return combined_sample(sample, detail), foam
 
 
 def _scene_source(ctx, scene_file, preset_name, time_s):
     from marineopt.render.scene import load_scene, preset
-    from marineopt.render.surface import foam_coverage, surface_for_scene
+    from marineopt.render.surface import combined_sample, foam_coverage, surface_for_scene
 
     given = [p.opts[0] for p in ctx.command.params
              if p.name in SCENE_OPTION_NAMES
@@ -70,8 +73,11 @@ def _scene_source(ctx, scene_file, preset_name, time_s):
     any_foam = bool(np.any(surf.foam))
     coverage = foam_coverage(scene) if any_foam else 0.0
     t0 = scene.surface.time_s
+    # the render's surface: cascade 0 plus the finer cascades the plan uses for this view
+    first = combined_sample(surf.sample, [ds for _, ds in surf.detail])
     return _Source(surf.wave_field, surf.sample.choppiness, coverage, t0,
-                   first=(t0, surf.sample, surf.foam)), scene.name
+                   first=(t0, first, surf.foam),
+                   detail=[f for f, _ in surf.detail]), scene.name
 
 
 @click.command("mesh")

@@ -21,7 +21,7 @@ import numpy as np
 from marineopt.render.intersect import PeriodicSurface, bilinear_periodic
 from marineopt.waves.sea import is_calm_wind
 
-__all__ = ["SceneSurface", "surface_for_scene", "build_cascades", "periodic_surface", "build_wave_field", "scene_sea",
+__all__ = ["SceneSurface", "surface_for_scene", "build_cascades", "combined_sample", "periodic_surface", "build_wave_field", "scene_sea",
            "shallow_water_note",
            "foam_coverage", "subgrid_slope_variance"]
 
@@ -173,6 +173,35 @@ def surface_for_scene(scene, *, plan=None) -> SceneSurface:
     else:
         foam = np.zeros((n, n), dtype=bool)
     return SceneSurface(field, sample, foam, detail)
+
+
+def combined_sample(sample, detail_samples=()):
+    """The whole multi-scale surface at the vertices of cascade 0's grid.
+
+    ``sample`` (cascade 0, with its choppy displacement) with the heights and slopes of
+    the finer cascades' samples ``detail_samples`` added at each vertex's displaced
+    position, by the bilinear lookup the renderer uses for them
+    (:class:`~marineopt.render.intersect.SlopeLayer`). A vertex grid of cascade 0
+    samples the finer waves, shorter than its cells, only at its vertices: it is the
+    same surface, as coarse as the mesh. ``sample`` itself when there are no finer
+    cascades.
+    """
+    if not detail_samples:
+        return sample
+    pos = np.asarray(sample.positions, dtype=float)
+    x, y = pos[..., 0], pos[..., 1]
+    h = np.asarray(sample.height, dtype=float).copy()
+    sx = np.asarray(sample.slope_x, dtype=float).copy()
+    sy = np.asarray(sample.slope_y, dtype=float).copy()
+    for ds in detail_samples:
+        cell = ds.size_m / ds.resolution
+        grids = np.stack([np.asarray(a, dtype=float) for a in (ds.height, ds.slope_x,
+                                                                ds.slope_y)], axis=-1)
+        v = bilinear_periodic(grids, x / cell, y / cell)
+        h += v[..., 0]
+        sx += v[..., 1]
+        sy += v[..., 2]
+    return sample._replace(height=h, slope_x=sx, slope_y=sy)
 
 
 def subgrid_slope_variance(scene, wave_field, detail_fields=()) -> float:
