@@ -49,6 +49,11 @@ __all__ = [
     "whitecap_coverage_callaghan2008",
     "whitecap_coverage_stramska_petelski2003",
     "foam_mask",
+    "FOAM_WINDOW_DECAY_TIMES",
+    "whitecap_decay_time_monahan1971",
+    "foam_history_times",
+    "persistent_foam",
+    "foam_opacity",
 ]
 
 _TABLE = "foam/whitecap_parameterizations"
@@ -388,3 +393,170 @@ def foam_mask(indicator: ArrayLike, coverage: float) -> np.ndarray:
 #: table row ``koepke_1984_effective_reflectance``, read from the LIDORT / oceanatmos code).
 #: A foam-covered cell reflects this fraction of the incident light diffusely. [unitless]
 WHITECAP_REFLECTANCE: float = float(_row("koepke_1984_effective_reflectance")["A"])
+
+
+# --------------------------------------------------------------------------------------
+# Persistent foam that follows the waves (issue 16)
+# --------------------------------------------------------------------------------------
+
+_DECAY_TABLE = "foam/monahan1971_whitecap_decay"
+
+
+def whitecap_decay_time_monahan1971(salinity_psu: ArrayLike) -> FloatArray:
+    r"""
+    Time constant of the exponential decay of whitecap foam area. [s]
+
+    Parameters
+    ----------
+    salinity_psu : array_like
+        Salinity, >= 0. [PSU]
+
+    Returns
+    -------
+    decay_time : ndarray
+        :math:`\tau` in :math:`A(t) = A_0 e^{-t/\tau}`: 3.85 s in sea water, 2.54 s in
+        fresh water, linear in salinity between 0 and 35 PSU and held beyond. [s]
+
+    Notes
+    -----
+    Monahan (1971) [6]_, as read from NOAA's PyGnome (table
+    ``foam/monahan1971_whitecap_decay``, whose provenance header gives the caveats: one
+    code source, the paper not seen), which interpolates linearly in salinity as done
+    here. Callaghan et al. (2012) observed 0.5 to 8 s for single whitecaps: a typical
+    value, not a law.
+
+    References
+    ----------
+    .. [6] E. C. Monahan, "Oceanic whitecaps," *J. Phys. Oceanogr.*, vol. 1,
+       pp. 139-144, 1971.
+
+    Examples
+    --------
+    >>> float(whitecap_decay_time_monahan1971(35.0))
+    3.85
+    """
+    t = load(_DECAY_TABLE).data
+    s = np.asarray(salinity_psu, dtype=float)
+    if np.any(s < 0):
+        raise ValueError(f"salinity_psu must be >= 0 PSU; got {salinity_psu!r}")
+    return np.interp(s, t["salinity_psu"].to_numpy(float), t["decay_time_s"].to_numpy(float))
+
+
+#: Earlier times summed into the foam of one instant span this many decay times
+#: (e^-3 = 5 % of the oldest foam is left out).
+FOAM_WINDOW_DECAY_TIMES = 3.0
+
+
+def foam_history_times(time_s: float, decay_time_s: float, step_s: float) -> np.ndarray:
+    """Times ``t - j dt`` (j = 0, 1, ...) of the breaking that the foam at ``t`` remembers:
+    a fixed window of :data:`FOAM_WINDOW_DECAY_TIMES` decay times before ``t``. [s]
+
+    The window depends on ``t`` alone, so the foam of a frame is a pure function of the
+    scene and its time (frames can be rendered in any order, on any machine)."""
+    n = max(1, int(math.ceil(FOAM_WINDOW_DECAY_TIMES * decay_time_s / step_s)) + 1)
+    return float(time_s) - step_s * np.arange(n)
+
+
+def persistent_foam(breaking: list[np.ndarray], ages_s: ArrayLike, coverage: float, *,
+                    decay_time_s: float) -> np.ndarray:
+    r"""
+    Foam intensity remembered from the breaking at earlier times (stages A and B).
+
+    Parameters
+    ----------
+    breaking : list of (N, N) ndarray
+        Breaking indicator at each earlier time (larger = more breaking, e.g. minus the
+        Jacobian of the choppy surface), in the water's own (Lagrangian) coordinates, so
+        foam stays with the water that made it; already moved by any drift. [any unit]
+    ages_s : array_like
+        Age of each, ``t - t_j`` >= 0. [s]
+    coverage : float
+        Whitecap coverage of the sea (e.g. Monahan's), in (0, 1]. [unitless]
+    decay_time_s : float
+        Decay time of foam area (:func:`whitecap_decay_time_monahan1971`). [s]
+
+    Returns
+    -------
+    intensity : (N, N) ndarray
+        :math:`F = \sum_j e^{-a_j/\tau}\,I_j / \sum_j e^{-a_j/\tau}` with
+        :math:`I_j = \max(0, B_j - q_j) / \langle B_j - q_j \rangle_{B_j > q_j}` and
+        :math:`q_j` the :math:`1 - f` quantile of :math:`B_j`: at each instant the
+        fraction ``coverage`` of the sea breaking hardest is active whitecap (stage A),
+        its intensity rising from 0 at the rim (mean 1 inside), and the foam it leaves
+        decays with Monahan's time constant (stage B: the exponential decay of foam
+        area, Callaghan et al.'s model). [unitless]
+    """
+    ages = np.asarray(ages_s, dtype=float)
+    if len(breaking) != ages.size or ages.size == 0:
+        raise ValueError("breaking and ages_s must have the same, non-zero length")
+    out = np.zeros(np.shape(breaking[0]), dtype=float)
+    q = 1.0 - float(coverage)
+    total = 0.0
+    for b, age in zip(breaking, ages):
+        b = np.asarray(b, dtype=float)
+        thr = float(np.quantile(b, q))
+        w = math.exp(-age / decay_time_s)
+        excess = np.maximum(b - thr, 0.0)
+        on = excess > 0
+        if np.any(on):
+            out += (w / float(excess[on].mean())) * excess
+        total += w
+    return out / total
+
+
+def foam_opacity(intensity: ArrayLike, coverage: float, *, tol: float = 1e-4) -> np.ndarray:
+    r"""
+    Soft-edged foam cover from a foam intensity, calibrated to a coverage.
+
+    Parameters
+    ----------
+    intensity : array_like
+        Foam intensity (:func:`persistent_foam`), >= 0, on any grid (e.g. upsampled
+        below the wave grid's cells). [any unit]
+    coverage : float
+        Target mean cover in [0, 1]. [unitless]
+    tol : float
+        Relative tolerance of the calibration. [unitless]
+
+    Returns
+    -------
+    opacity : ndarray
+        :math:`\alpha = \mathrm{clip}((F - \theta)/\theta, 0, 1)`, with :math:`\theta` found
+        by bisection so that the mean of :math:`\alpha` is ``coverage`` (to ``tol``, or
+        as near as the intensity allows when fewer cells carry any). [unitless]
+
+    Notes
+    -----
+    The ramp from transparent at :math:`F = \theta` to opaque at :math:`2\theta` is the
+    soft edge: a patch whose intensity decays as :math:`e^{-t/\tau}` fades from opaque to
+    gone in :math:`\tau \ln 2`, and the rim of a patch, where the upsampled intensity
+    falls off, is translucent. The covered fraction is the mean opacity, which is what a
+    photographic whitecap fraction (Monahan's) measures of a sea whose foam blends by
+    its opacity. A design choice, not a published form.
+    """
+    f = np.asarray(intensity, dtype=float)
+    cov = float(coverage)
+    if not 0.0 <= cov <= 1.0:
+        raise ValueError(f"coverage must be in [0, 1]; got {coverage!r}")
+    if cov == 0.0 or not np.any(f > 0):
+        return np.zeros(f.shape)
+
+    def mean_alpha(theta: float) -> float:
+        return float(np.mean(np.clip((f - theta) / theta, 0.0, 1.0)))
+
+    lo, hi = 0.0, float(f.max())
+    # mean_alpha falls from the fraction of cells with any foam (theta -> 0) to 0 (theta = max)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if mid <= 0.0:
+            break
+        m = mean_alpha(mid)
+        if abs(m - cov) <= tol * cov:
+            lo = hi = mid
+            break
+        if m > cov:
+            lo = mid
+        else:
+            hi = mid
+    theta = max(0.5 * (lo + hi), np.finfo(float).tiny)
+    return np.clip((f - theta) / theta, 0.0, 1.0)

@@ -32,8 +32,10 @@ _TIME_MAX_S = 1e6
 class _Source:
     """Yields (sample, foam) per time for either source; one wave field for all frames."""
 
-    def __init__(self, field, choppiness, coverage, default_time, first=None, detail=()):
+    def __init__(self, field, choppiness, coverage, default_time, first=None, detail=(),
+                 foam_at=None):
         self.field = field
+        self.foam_at = foam_at  # a scene's foam cover at a time (persistent foam)
         self.detail = tuple(detail)  # finer cascades' wave fields (added to every frame)
         self.choppiness = choppiness
         self.coverage = coverage
@@ -48,7 +50,12 @@ class _Source:
             _, sample, foam = self._first
             return sample, (foam if with_foam else None)
         sample = self.field.sample(time_s, choppiness=self.choppiness)
-        foam = place_foam(sample, self.coverage) if with_foam else None
+        if not with_foam:
+            foam = None
+        elif self.foam_at is not None:
+            foam = self.foam_at(time_s)
+        else:
+            foam = place_foam(sample, self.coverage)
         detail = [f.sample(time_s) for f in self.detail]
         return combined_sample(sample, detail), foam
 
@@ -75,9 +82,20 @@ def _scene_source(ctx, scene_file, preset_name, time_s):
     t0 = scene.surface.time_s
     # the render's surface: cascade 0 plus the finer cascades the plan uses for this view
     first = combined_sample(surf.sample, [ds for _, ds in surf.detail])
+
+    def foam_at(t):
+        from marineopt.foam import foam_opacity
+        from marineopt.render.surface import foam_intensity
+
+        if coverage <= 0.0:
+            return np.zeros(surf.foam.shape)
+        at_t = scene.replace(surface={"time_s": t})
+        return foam_opacity(foam_intensity(at_t, surf.wave_field, surf.sample.choppiness),
+                            coverage)
+
     return _Source(surf.wave_field, surf.sample.choppiness, coverage, t0,
                    first=(t0, first, surf.foam),
-                   detail=[f for f, _ in surf.detail]), scene.name
+                   detail=[f for f, _ in surf.detail], foam_at=foam_at), scene.name
 
 
 @click.command("mesh")
@@ -110,7 +128,8 @@ def mesh(ctx, scene_file, output, preset_name, time_s, frames, with_foam, overwr
          quiet, choppiness, **options):
     """Write the ocean surface at time t as a mesh (vertices = displaced grid points).
 
-    Point data: height [m], slope, unit normal and foam (0/1) in the VTK formats;
+    Point data: height [m], slope, unit normal and foam (0/1, or a scene's foam cover
+    in [0, 1]) in the VTK formats;
     height, slope_x, slope_y, foam and normals in PLY; normals in OBJ and GLB;
     geometry only in STL. Existing files are never replaced without --overwrite,
     and every file is written atomically.

@@ -100,7 +100,9 @@ def _point_arrays(sample, foam):
         foam_arr = np.asarray(foam)
         if foam_arr.shape != (n, n):
             raise ValueError(f"foam must have the grid's shape ({n}, {n}) (got {foam_arr.shape})")
-        foam_arr = foam_arr.astype(np.uint8).ravel()
+        # a mask as 0/1 bytes; a foam cover (the scene's, in [0, 1]) as float32
+        foam_arr = (foam_arr.astype(np.uint8) if foam_arr.dtype == bool
+                    else np.clip(foam_arr, 0.0, 1.0).astype(np.float32)).ravel()
     return pts, height, slope, normals, foam_arr
 
 
@@ -161,9 +163,10 @@ def write_surface_mesh(surface_sample, path: str | os.PathLike, *, foam=None,
     path : path-like
         Output file: ``.vtk``, ``.vts``, ``.vtp`` (PyVista) or ``.ply``, ``.obj``,
         ``.stl``, ``.glb`` (trimesh). GLB is Y up (glTF's frame), the others z up.
-    foam : ndarray of bool, optional
-        Foam mask on the grid ``(N, N)``, stored as a 0/1 vertex array where the
-        format allows (VTK formats, PLY).
+    foam : ndarray, optional
+        Foam on the grid ``(N, N)``, where the format allows (VTK formats, PLY): a
+        bool mask as a 0/1 vertex array, or a foam cover in [0, 1] (a scene's) as
+        float32.
     overwrite : bool
         Replace an existing file (else :class:`marineopt._io.OutputExistsError`).
     parents : bool

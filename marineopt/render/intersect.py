@@ -171,6 +171,41 @@ def _sample_pyramid_level(pyr, lev: int, u0, v0):
     return bilinear_periodic(grid, (u0 - dt(off)) * dt(1.0 / s), (v0 - dt(off)) * dt(1.0 / s))
 
 
+def pyramid_lookup(pyramid, cell_m: float, x: FloatArray, y: FloatArray,
+                   footprint_m: FloatArray) -> np.ndarray:
+    """``(M, C)`` float32 averages of a periodic mip ``pyramid`` (float32 levels, node 0 at
+    the origin, cell ``cell_m`` [m]) over square footprints of side ``footprint_m`` [m] at
+    world positions ``x, y`` [m]: trilinear between the levels whose cells bracket the
+    footprint; a footprint of the whole patch or more takes the top level without a lookup."""
+    n_levels = len(pyramid)
+    n = pyramid[0].shape[0]
+    out = np.empty(x.shape + pyramid[-1].shape[2:], dtype=np.float32)
+    out[...] = pyramid[-1][0, 0]
+    with np.errstate(divide="ignore"):
+        level = np.log2(np.maximum(footprint_m, 1e-300) / cell_m)
+    near = level < n_levels - 1.0
+    if not np.any(near):
+        return out
+    level = np.maximum(level[near], 0.0)
+    l0 = np.floor(level).astype(np.int64)
+    w = (level - l0).astype(np.float32)
+    if out.ndim > 1:
+        w = w[:, None]
+    u0 = np.mod(x[near] / cell_m, n).astype(np.float32)
+    v0 = np.mod(y[near] / cell_m, n).astype(np.float32)
+    res = np.empty((u0.size,) + out.shape[1:], dtype=np.float32)
+    for lev in np.unique(l0):
+        m = l0 == lev
+        a = _sample_pyramid_level(pyramid, int(lev), u0[m], v0[m])
+        b = _sample_pyramid_level(pyramid, int(lev) + 1, u0[m], v0[m])
+        b -= a
+        b *= w[m]
+        b += a
+        res[m] = b
+    out[near] = res
+    return out
+
+
 @dataclass(frozen=True)
 class SlopeLayer:
     """A finer FFT cascade as the ray caster sees it: a periodic slope field of its own
@@ -205,31 +240,7 @@ class SlopeLayer:
         """``(M, 5)`` float32 slope moments over square footprints of side ``footprint_m`` [m]
         (trilinear in the pyramid; footprints of a patch or more take its whole-patch values
         without a lookup)."""
-        n_levels = len(self.pyramid)
-        n = self.pyramid[0].shape[0]
-        out = np.empty(x.shape + (5,), dtype=np.float32)
-        out[...] = np.asarray(self.total, dtype=np.float32)
-        with np.errstate(divide="ignore"):
-            level = np.log2(np.maximum(footprint_m, 1e-300) / self.cell_m)
-        near = level < n_levels - 1.0
-        if not np.any(near):
-            return out
-        level = np.maximum(level[near], 0.0)
-        l0 = np.floor(level).astype(np.int64)
-        w = (level - l0).astype(np.float32)[:, None]
-        u0 = np.mod(x[near] / self.cell_m, n).astype(np.float32)
-        v0 = np.mod(y[near] / self.cell_m, n).astype(np.float32)
-        res = np.empty((u0.size, 5), dtype=np.float32)
-        for lev in np.unique(l0):
-            m = l0 == lev
-            a = _sample_pyramid_level(self.pyramid, int(lev), u0[m], v0[m])
-            b = _sample_pyramid_level(self.pyramid, int(lev) + 1, u0[m], v0[m])
-            b -= a
-            b *= w[m]
-            b += a
-            res[m] = b
-        out[near] = res
-        return out
+        return pyramid_lookup(self.pyramid, self.cell_m, x, y, footprint_m)
 
     def height_at(self, x: FloatArray, y: FloatArray) -> FloatArray:
         """Bilinear height at world positions (tiled with the layer's period). [m]"""
@@ -258,19 +269,33 @@ class PeriodicSurface:
     subgrid_slope_variance: float
     #: Finer cascades (:class:`SlopeLayer`) whose slopes add to the coarse grid's.
     detail: tuple = ()
+    #: Foam cover texture finer than the grid (mip pyramid of float32 levels, node 0 at
+    #: ``(x0_m, y0_m)``) and its cell [m]; empty: the grid's own foam channel.
+    foam_pyramid: tuple = ()
+    foam_cell_m: float = 0.0
 
     @classmethod
     def from_grids(cls, height, slope_x, slope_y, *, size_m: float, x0_m: float = 0.0,
                    y0_m: float = 0.0, foam=None, subgrid_slope_variance: float = 0.0,
-                   detail: tuple = ()) -> "PeriodicSurface":
+                   detail: tuple = (), foam_texture=None) -> "PeriodicSurface":
         """Build from N x N grids (``[iy, ix]``) of height [m], slopes [unitless], foam [bool].
 
         ``subgrid_slope_variance`` is the slope variance per axis of the waves
         shorter than the grid (and the ``detail`` cascades, :class:`SlopeLayer`)
-        resolve. [unitless]
+        resolve. [unitless] ``foam_texture``, an M x M grid of foam cover over the patch
+        (M a multiple of N), replaces ``foam`` (set to its cell means) for the lookups.
         """
         height = np.ascontiguousarray(height, dtype=np.float64)
         n = height.shape[0]
+        foam_pyr: tuple = ()
+        foam_cell = 0.0
+        if foam_texture is not None:
+            tex = np.asarray(foam_texture, dtype=np.float64)
+            r = tex.shape[0] // n
+            foam = tex.reshape(n, r, n, r).mean(axis=(1, 3))
+            foam_pyr = tuple(np.ascontiguousarray(a, dtype=np.float32)
+                             for a in _moment_pyramid(tex))
+            foam_cell = float(size_m) / tex.shape[0]
         if height.shape != (n, n) or n & (n - 1):
             raise ValueError(f"height grid must be N x N with N a power of two, got {height.shape}")
         dx = size_m / n
@@ -297,7 +322,7 @@ class PeriodicSurface:
         max_slope = float(math.sqrt(corner2.max()) / dx)
         return cls(float(size_m), dx, float(x0_m), float(y0_m), height, float(height.min()),
                    float(height.max()), max_slope, tuple(pyramid), float(subgrid_slope_variance),
-                   tuple(detail))
+                   tuple(detail), foam_pyr, foam_cell)
 
     @property
     def resolution(self) -> int:
@@ -388,7 +413,12 @@ class PeriodicSurface:
                 cov += m[..., 4] - lx * ly
         lim = 0.999 * np.sqrt(var_x * var_y)
         cov = np.clip(cov, -lim, lim)
-        return FilteredSlopes(sx, sy, var_x, var_y, cov, np.clip(out[..., _CH_FOAM], 0.0, 1.0))
+        if self.foam_pyramid:
+            foam = pyramid_lookup(self.foam_pyramid, self.foam_cell_m, x - self.x0_m,
+                                  y - self.y0_m, fp).astype(float)
+        else:
+            foam = out[..., _CH_FOAM]
+        return FilteredSlopes(sx, sy, var_x, var_y, cov, np.clip(foam, 0.0, 1.0))
 
     def _pyramid32(self) -> tuple[np.ndarray, ...]:
         """The mip pyramid in float32 (computed once per surface)."""

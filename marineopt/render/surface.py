@@ -22,7 +22,7 @@ from marineopt.render.intersect import PeriodicSurface, bilinear_periodic
 from marineopt.waves.sea import is_calm_wind
 
 __all__ = ["SceneSurface", "surface_for_scene", "build_cascades", "combined_sample", "periodic_surface", "build_wave_field", "scene_sea",
-           "shallow_water_note",
+           "shallow_water_note", "foam_intensity", "foam_texture", "FOAM_UPSAMPLE",
            "foam_coverage", "subgrid_slope_variance"]
 
 
@@ -34,8 +34,9 @@ class SceneSurface(NamedTuple):
     wave_field : marineopt.waves.synthesis.WaveField
     sample : marineopt.waves.synthesis.SurfaceSample
         The surface at ``scene.surface.time_s`` with the planned choppiness.
-    foam : (N, N) bool ndarray
-        Foam-covered cells (all False when the plan skips foam).
+    foam : (N, N) float ndarray
+        Foam cover of each cell of the undisplaced grid in [0, 1], its mean Monahan's
+        coverage (all 0 when the plan skips foam).
     """
 
     wave_field: object
@@ -44,6 +45,8 @@ class SceneSurface(NamedTuple):
     #: The finer cascades (:mod:`marineopt.waves.cascades`) as ``(WaveField,
     #: SurfaceSample)`` pairs, empty when the plan uses one cascade.
     detail: tuple = ()
+    #: Foam intensity on the undisplaced grid (:func:`foam_intensity`), None without foam.
+    foam_intensity: np.ndarray | None = None
 
 
 def build_wave_field(scene, *, waves: bool = True):
@@ -162,17 +165,140 @@ def surface_for_scene(scene, *, plan=None) -> SceneSurface:
     chop = scene.surface.choppiness if plan.enabled("choppy") else 0.0
     sample = field.sample(scene.surface.time_s, choppiness=chop)
     n = scene.surface.resolution
+    intensity = None
+    foam = np.zeros((n, n))
     if plan.enabled("foam"):
-        from marineopt.waves.synthesis import place_foam
-
         cov = foam_coverage(scene)
         if cov > 0.0 and not getattr(field, "is_flat", False):
-            foam = place_foam(sample, cov)
-        else:
-            foam = np.zeros((n, n), dtype=bool)
+            from marineopt.foam import foam_opacity
+
+            intensity = foam_intensity(scene, field, chop)
+            foam = foam_opacity(intensity, cov)
+    return SceneSurface(field, sample, foam, detail, intensity)
+
+
+#: Foam texture cells per side of one wave-grid cell: the foam's sub-cell shape.
+FOAM_UPSAMPLE = 4
+
+#: Largest side of the foam texture (memory: 16 MB of float32 at 2048).
+FOAM_MAX_TEXTURE = 2048
+
+#: Shortest breaking waves, as a fraction of the peak wavelength: Gemmrich & Farmer
+#: (1999) found breaking predominantly at wave scales between 5 % and 80 % of the
+#: dominant wave scale (as summarised in J. Atmos. Oceanic Technol. 22(3), 2005,
+#: introduction). The breaking indicator is the Jacobian of the waves longer than
+#: this, so foam forms on the crests of breaking waves, not on the grid's shortest
+#: ripples (whose Jacobian, a second derivative, would otherwise dominate).
+BREAKING_MIN_WAVELENGTH_FRACTION = 0.05
+
+#: Steps of the foam's memory of earlier breaking per peak period: the crests move a
+#: sixteenth of the peak wavelength between two remembered instants, so the foam they
+#: leave is a trail, not a row of copies (a design choice).
+FOAM_STEPS_PER_PEAK_PERIOD = 16
+
+
+def foam_intensity(scene, field, choppiness: float) -> np.ndarray:
+    r"""Foam intensity of the scene at its time, in the water's (undisplaced) coordinates.
+
+    :func:`marineopt.foam.persistent_foam` of the breaking indicator
+    (:meth:`~marineopt.waves.synthesis.WaveField.breaking_indicator`: minus the
+    Jacobian of the choppy surface, or the slope without choppiness) at the times
+    :func:`marineopt.foam.foam_history_times` gives, of the waves longer than
+    :data:`BREAKING_MIN_WAVELENGTH_FRACTION` of the peak wavelength: a fixed window of three decay
+    times (Monahan 1971 at the water's salinity) before ``surface.time_s``, one step
+    per :data:`FOAM_STEPS_PER_PEAK_PERIOD` of the peak period. Foam made at an
+    earlier time stays with its water, which the waves' Stokes drift
+    (:meth:`~marineopt.waves.synthesis.WaveField.stokes_drift_m_s`, along the waves,
+    i.e. downwind) has carried on by its age: old foam trails downwind in streaks.
+    A pure function of the scene and its time: no state passes between frames.
+    """
+    from scipy import ndimage
+
+    from marineopt.foam import (foam_history_times, persistent_foam,
+                                whitecap_decay_time_monahan1971)
+
+    tau = float(whitecap_decay_time_monahan1971(getattr(scene.water, "salinity_psu", 35.0)))
+    lam_p = float(getattr(field, "peak_wavelength_m", float("nan")))
+    from marineopt.waves.dispersion import angular_frequency
+
+    if math.isfinite(lam_p) and lam_p > 0:
+        t_p = 2.0 * math.pi / float(angular_frequency(np.array(2.0 * math.pi / lam_p),
+                                                      field.depth_m))
+        step = t_p / FOAM_STEPS_PER_PEAK_PERIOD
     else:
-        foam = np.zeros((n, n), dtype=bool)
-    return SceneSurface(field, sample, foam, detail)
+        step = tau / 8.0
+    t = float(scene.surface.time_s)
+    times = foam_history_times(t, tau, step)
+    ux, uy = field.stokes_drift_m_s()
+    cell = field.size_m / field.resolution
+    breaking = []
+    k_max = (2.0 * math.pi / (BREAKING_MIN_WAVELENGTH_FRACTION * lam_p)
+             if math.isfinite(lam_p) and lam_p > 0 else math.inf)
+    for tj in times:
+        b = np.asarray(field.breaking_indicator(tj, choppiness, k_max_rad_m=k_max), dtype=float)
+        age = t - tj
+        if age > 0.0 and (ux or uy):
+            b = ndimage.shift(b, (uy * age / cell, ux * age / cell), order=1, mode="grid-wrap")
+        breaking.append(b)
+    f = persistent_foam(breaking, t - times, foam_coverage(scene), decay_time_s=tau)
+    if math.isfinite(lam_p) and lam_p > 0:
+        f = _trail(f, cell, step * lam_p / t_p, sea_direction_deg(scene))
+    return f
+
+
+def sea_direction_deg(scene) -> float:
+    """Direction the scene's waves travel towards, clockwise from north. [deg]"""
+    return float(scene.wind.waves_towards_deg)
+
+
+def _trail(f: np.ndarray, cell_m: float, length_m: float, towards_deg: float) -> np.ndarray:
+    """``f`` averaged over a segment of ``length_m`` [m] along ``towards_deg`` (a box filter
+    in Fourier space, periodic): each remembered instant stands for the interval around it,
+    during which the breaking crests ran on at the peak phase speed (c_p dt = lambda_p dt /
+    T_p, deep water) and left their foam behind them."""
+    n = f.shape[0]
+    k = np.fft.fftfreq(n, d=cell_m) * 2.0 * math.pi
+    kx = np.fft.rfftfreq(n, d=cell_m) * 2.0 * math.pi
+    th = math.radians(towards_deg)
+    ex, ey = math.sin(th), math.cos(th)
+    kpar = kx[None, :] * ex + k[:, None] * ey
+    kernel = np.sinc(kpar * length_m / (2.0 * math.pi))  # np.sinc(x) = sin(pi x)/(pi x)
+    return np.maximum(np.fft.irfft2(np.fft.rfft2(f) * kernel, s=f.shape), 0.0)
+
+
+def foam_texture(scene, intensity: np.ndarray, sample) -> np.ndarray:
+    """The render's foam cover: ``intensity`` moved with the choppy sheet onto the regular
+    grid, upsampled :data:`FOAM_UPSAMPLE` times (cubic spline, periodic; at most
+    :data:`FOAM_MAX_TEXTURE` texels a side) and calibrated by
+    :func:`marineopt.foam.foam_opacity` so that its mean is Monahan's coverage. [unitless]
+    """
+    from scipy import ndimage
+
+    from marineopt.foam import foam_opacity
+
+    f = np.asarray(intensity, dtype=float)
+    if getattr(sample, "choppiness", 0.0) > 0.0:
+        f = _resample_with_sheet(f, sample)
+    n = f.shape[0]
+    r = max(1, min(FOAM_UPSAMPLE, FOAM_MAX_TEXTURE // n))
+    if r > 1:
+        f = ndimage.zoom(f, r, order=3, mode="grid-wrap", grid_mode=True)
+        f = np.maximum(f, 0.0)
+    return foam_opacity(f, foam_coverage(scene))
+
+
+def _resample_with_sheet(grid: np.ndarray, sample) -> np.ndarray:
+    """A field on the undisplaced grid, moved with the choppy sheet onto the regular grid."""
+    n = sample.resolution
+    dx_m = sample.size_m / n
+    jj, ii = np.mgrid[0:n, 0:n].astype(float)
+    disp = np.stack([np.asarray(sample.disp_x, float), np.asarray(sample.disp_y, float)],
+                    -1) / dx_m
+    u, v = ii.copy(), jj.copy()
+    for _ in range(6):
+        dd = bilinear_periodic(disp, u, v)
+        u, v = ii - dd[..., 0], jj - dd[..., 1]
+    return bilinear_periodic(grid, u, v)
 
 
 def combined_sample(sample, detail_samples=()):
@@ -262,20 +388,14 @@ def periodic_surface(scene, surf: SceneSurface) -> PeriodicSurface:
     """The ray caster's view of the scene surface (heights, slope pyramid, foam)."""
     sample = surf.sample
     foam = np.asarray(surf.foam, dtype=float)
+    texture = None
+    if surf.foam_intensity is not None:
+        texture = foam_texture(scene, surf.foam_intensity, sample)
     if getattr(sample, "choppiness", 0.0) > 0.0:
         h, sx, sy = _unchop(sample)
-        if foam.any():
+        if foam.any() and texture is None:
             # foam moves with the sheet: resample it like the height
-            n = sample.resolution
-            dx_m = sample.size_m / n
-            jj, ii = np.mgrid[0:n, 0:n].astype(float)
-            disp = np.stack([np.asarray(sample.disp_x, float),
-                             np.asarray(sample.disp_y, float)], -1) / dx_m
-            u, v = ii.copy(), jj.copy()
-            for _ in range(6):
-                dd = bilinear_periodic(disp, u, v)
-                u, v = ii - dd[..., 0], jj - dd[..., 1]
-            foam = np.clip(bilinear_periodic(foam, u, v), 0.0, 1.0)
+            foam = np.clip(_resample_with_sheet(foam, sample), 0.0, 1.0)
     else:
         h = np.asarray(sample.height, float)
         sx = np.asarray(sample.slope_x, float)
@@ -291,4 +411,4 @@ def periodic_surface(scene, surf: SceneSurface) -> PeriodicSurface:
                                       subgrid_slope_variance=subgrid_slope_variance(
                                           scene, surf.wave_field,
                                           [f for f, _ in surf.detail]),
-                                      detail=layers)
+                                      detail=layers, foam_texture=texture)

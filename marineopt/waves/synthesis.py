@@ -747,6 +747,65 @@ class WaveField:
                 steps += [(5, 3, self._ikx), (6, 4, self._iky), (7, 3, self._iky)]
         return steps
 
+    def breaking_indicator(self, time_s: float, choppiness: float, *,
+                           k_max_rad_m: float = math.inf,
+                           workers: int | None = -1) -> np.ndarray:
+        r"""Where the surface breaks at time t, with the fewest transforms (``(N, N)``).
+
+        Minus the Jacobian of the choppy map (three inverse FFTs: ``D_{x,x}``,
+        ``D_{y,y}``, ``D_{x,y}`` from ``-lambda k_i k_j / k h``), as
+        :func:`foam_indicator` of :meth:`sample` gives it, or the slope magnitude
+        without choppiness (two FFTs), of the waves with ``|k| <= k_max_rad_m``
+        (default all). On the undisplaced grid. [unitless]
+        """
+        n = self.resolution
+        if self.is_flat:
+            return np.zeros((n, n), dtype=self.dtype)
+        ws = self._workspace(4)
+        buf = ws["buf"][:4]
+        kx, ky = self._kx, self._ky
+        keep = (kx * kx + ky * ky <= k_max_rad_m ** 2) if math.isfinite(k_max_rad_m) else 1.0
+        if choppiness > 0:
+            lam = self._scaled("_inv_k", choppiness) * keep
+            steps = [(1, 0, -(kx * kx) * lam), (2, 0, -(ky * ky) * lam),
+                     (3, 0, -(kx * ky) * lam)]
+            self._fill(time_s, buf, ws, steps)
+            dxx, dyy, dxy = _irfft2(buf[1:4], n, workers)
+            return -((1.0 + dxx) * (1.0 + dyy) - dxy * dxy)
+        self._fill(time_s, buf, ws, [(1, 0, self._ikx * keep), (2, 0, self._iky * keep)])
+        sx, sy = _irfft2(buf[1:3], n, workers)
+        return np.hypot(sx, sy)
+
+    def stokes_drift_m_s(self) -> tuple[float, float]:
+        r"""Surface Stokes drift of the field's waves, (east, north). [m s^-1]
+
+        Linear theory: a wave of amplitude a carries the surface water along its
+        direction at :math:`\omega k a^2 \cosh(2kd) / (2 \sinh^2 kd)` (deep water:
+        :math:`\omega k a^2`; Kenyon 1969 for a spectrum). The wave travelling along
+        k has amplitude :math:`2 |h_0(k)|`, so the drift is
+        :math:`\sum_k 4 \omega |h_0(k)|^2 \mathbf{k}\,F(kd)` over the drawn amplitudes.
+        """
+        if self.is_flat:
+            return 0.0, 0.0
+        n2 = float(self.resolution) ** 2
+        p = self._p.astype(np.complex128) / n2
+        q = self._q.astype(np.complex128) / n2
+        a2 = np.abs(0.5 * (p + 1j * q)) ** 2   # |h0(k)|^2
+        b2 = np.abs(0.5 * (p - 1j * q)) ** 2   # |h0(-k)|^2
+        kx = np.broadcast_to(self._kx.astype(float), a2.shape)
+        ky = np.broadcast_to(self._ky.astype(float), a2.shape)
+        k = np.hypot(kx, ky)
+        w = np.ones(a2.shape[1])
+        w[0] = 0.5  # the kx = 0 column holds k and -k both
+        if math.isfinite(self.depth_m):
+            kd = np.minimum(k * self.depth_m, 20.0)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                depth_f = np.where(kd > 0, np.cosh(2 * kd) / (2 * np.sinh(kd) ** 2), 0.0)
+        else:
+            depth_f = 1.0
+        c = 4.0 * self._omega.astype(float) * (a2 - b2) * depth_f * w[None, :]
+        return float(np.sum(c * kx)), float(np.sum(c * ky))
+
     def spectra(self, time_s: float = 0.0) -> np.ndarray:
         """Half-grid Fourier amplitudes ``h(k, t)`` (rfft layout, ``(N, N/2 + 1)``)."""
         if self.is_flat:
