@@ -629,6 +629,52 @@ def knob_in_water_model() -> list[Row]:
     return rows
 
 
+#: The near-field scene of the README's before/after images (2 m above a 7 m/s sea).
+NEARFIELD_SCENE = HERE.parent / "docs" / "scenes" / "nearfield.toml"
+
+
+def knob_cascades() -> list[Row]:
+    """FFT cascades: count and resolution against the slope variance left unresolved.
+
+    Error: Cox & Munk's (1954) total mean-square slope less what the cascades resolve
+    (the statistical remainder the renderer adds to every footprint: 0 would be a
+    fully resolved surface down to capillary waves). Seconds: CPU per frame of the
+    near-field scene (``docs/scenes/nearfield.toml``) at the per-knob size, 1 spp, the
+    cascades forced on so each row uses all of its cascades. A per-pixel Delta E
+    against a reference is not meaningful here: each resolution draws a different
+    random sea.
+    """
+    from marineopt.render.scene import load_scene
+    from marineopt.render.surface import build_cascades
+    from marineopt.waves.statistics import mean_square_slope_cox_munk1954
+
+    base = load_scene(NEARFIELD_SCENE)
+    base = base.replace(render={"width": IMAGE_W, "height": IMAGE_H, "spp": 1,
+                                "effects": {"multisampling": "off"}})
+    cm = float(mean_square_slope_cox_munk1954(base.wind.speed_m_s))
+    settings = {"1 cascade": (1, 256)}
+    for c in (2, 3):
+        for n in (128, 256, 512):
+            settings[f"{c} cascades, N={n}"] = (c, n)
+    scenes, errors = {}, {}
+    for label, (c, n) in settings.items():
+        sc = base.replace(surface={"cascades": c, "cascade_resolution": n},
+                          render={"effects": {"multisampling": "off",
+                                              "cascades": "on" if c > 1 else "off"}})
+        scenes[label] = sc
+        errors[label] = max(cm - build_cascades(sc, c).mss_expected, 0.0)
+    res = _render_timed(scenes, REPEATS)
+    from marineopt.waves.cascades import cascade_sizes
+
+    def finest(c, n):
+        return 2.0 * cascade_sizes(base.surface.size_m, c)[-1] / (
+            n if c > 1 else base.surface.resolution)
+
+    return [Row("FFT cascades", label, errors[label], t,
+                f"finest wave {finest(*settings[label]):.3g} m")
+            for label, (t, _) in res.items()]
+
+
 KNOBS: dict[str, tuple[Callable[[], list[Row]], str]] = {
     "grid": (knob_grid, "FFT grid size N and patch size L (one frame: height, slopes, "
                         "choppy displacement)"),
@@ -645,6 +691,8 @@ KNOBS: dict[str, tuple[Callable[[], list[Row]], str]] = {
     "quality": (knob_quality, "whole frames: candidate settings and the quality presets ("
                 + ", ".join(f"{p} {w}x{h}" for p, (w, h) in FRAME_SIZES.items()) + ")"),
     "in_water_model": (knob_in_water_model, f"in-water model paper vs rte ({IMAGE_W}x{IMAGE_H})"),
+    "cascades": (knob_cascades, f"FFT cascades: count and resolution (near field, "
+                                f"{IMAGE_W}x{IMAGE_H}, 1 spp)"),
 }
 
 UNITS = {
@@ -661,6 +709,7 @@ UNITS = {
     "samples per pixel": "p99 CIEDE2000 vs 64 spp",
     "turbidity method": "max CIEDE2000 of exp(-Kd) vs interpolation",
     "in-water model": "p99 CIEDE2000 vs the rte (RTE table) render",
+    "FFT cascades": "Cox-Munk mss left unresolved (statistical) [unitless]",
 }
 
 

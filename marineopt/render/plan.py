@@ -480,6 +480,9 @@ def _decide_foam(scene, plan: _Decisions, lighting, psurf, cov: float) -> None:
                     f"{FOAM_PIXEL_THRESHOLD:g})")
         if f_cells == 0.0:
             f_reason += ": no foam cell in view"
+        from marineopt.render.surface import foam_note
+
+        f_reason += "; " + foam_note(scene, psurf.foam_cell_m or None)
     plan.decide("foam", f_pix >= FOAM_PIXEL_THRESHOLD, f_reason, f_pix, "pixel fraction",
                 requires="waves")
 

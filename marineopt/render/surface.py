@@ -22,7 +22,7 @@ from marineopt.render.intersect import PeriodicSurface, bilinear_periodic
 from marineopt.waves.sea import is_calm_wind
 
 __all__ = ["SceneSurface", "surface_for_scene", "build_cascades", "combined_sample", "periodic_surface", "build_wave_field", "scene_sea",
-           "shallow_water_note", "foam_intensity", "foam_texture", "FOAM_UPSAMPLE",
+           "shallow_water_note", "foam_intensity", "foam_schedule", "foam_note", "foam_texture", "FOAM_UPSAMPLE",
            "foam_coverage", "subgrid_slope_variance"]
 
 
@@ -197,53 +197,85 @@ BREAKING_MIN_WAVELENGTH_FRACTION = 0.05
 FOAM_STEPS_PER_PEAK_PERIOD = 16
 
 
+class FoamSchedule(NamedTuple):
+    """What the foam of a scene remembers (:func:`foam_schedule`)."""
+
+    #: Decay time of foam area, Monahan (1971) at the water's salinity. [s]
+    decay_time_s: float
+    #: Step between remembered instants (peak period / FOAM_STEPS_PER_PEAK_PERIOD). [s]
+    step_s: float
+    #: The remembered instants, the scene's time first. [s]
+    times_s: np.ndarray
+    #: Largest wave number of the breaking waves (BREAKING_MIN_WAVELENGTH_FRACTION). [rad m^-1]
+    k_max_rad_m: float
+    #: Length of the trail one step stands for: the peak phase speed times the step. [m]
+    trail_m: float
+
+
+def foam_schedule(scene) -> FoamSchedule:
+    """The remembered instants and scales of the scene's foam (see :func:`foam_intensity`)."""
+    from marineopt.foam import foam_history_times, whitecap_decay_time_monahan1971
+    from marineopt.waves.dispersion import wavenumber
+
+    sea = scene_sea(scene)
+    tau = float(whitecap_decay_time_monahan1971(scene.water.salinity_psu))
+    t_p = 2.0 * math.pi / sea.omega_p_rad_s
+    lam_p = 2.0 * math.pi / float(wavenumber(np.array(sea.omega_p_rad_s), sea.depth_m))
+    step = t_p / FOAM_STEPS_PER_PEAK_PERIOD
+    times = foam_history_times(float(scene.surface.time_s), tau, step)
+    return FoamSchedule(tau, step, times,
+                        2.0 * math.pi / (BREAKING_MIN_WAVELENGTH_FRACTION * lam_p),
+                        lam_p / t_p * step)
+
+
+def foam_note(scene, cell_m: float | None = None) -> str:
+    """One line for ``--explain``: how the scene's foam is made."""
+    fs = foam_schedule(scene)
+    note = (f"persistent foam: breaking of waves over {2 * math.pi / fs.k_max_rad_m:.3g} m "
+            f"(Jacobian), {fs.times_s.size} instants over the last {fs.times_s[0] - fs.times_s[-1]:.3g} s "
+            f"decayed by Monahan's {fs.decay_time_s:.3g} s, trails of {fs.trail_m:.3g} m "
+            "along the waves")
+    if cell_m:
+        note += f", foam texture {cell_m:.3g} m"
+    return note
+
+
 def foam_intensity(scene, field, choppiness: float) -> np.ndarray:
     r"""Foam intensity of the scene at its time, in the water's (undisplaced) coordinates.
 
     :func:`marineopt.foam.persistent_foam` of the breaking indicator
     (:meth:`~marineopt.waves.synthesis.WaveField.breaking_indicator`: minus the
-    Jacobian of the choppy surface, or the slope without choppiness) at the times
-    :func:`marineopt.foam.foam_history_times` gives, of the waves longer than
-    :data:`BREAKING_MIN_WAVELENGTH_FRACTION` of the peak wavelength: a fixed window of three decay
-    times (Monahan 1971 at the water's salinity) before ``surface.time_s``, one step
-    per :data:`FOAM_STEPS_PER_PEAK_PERIOD` of the peak period. Foam made at an
-    earlier time stays with its water, which the waves' Stokes drift
-    (:meth:`~marineopt.waves.synthesis.WaveField.stokes_drift_m_s`, along the waves,
-    i.e. downwind) has carried on by its age: old foam trails downwind in streaks.
-    A pure function of the scene and its time: no state passes between frames.
+    Jacobian of the choppy surface, or the slope without choppiness) of the waves
+    longer than :data:`BREAKING_MIN_WAVELENGTH_FRACTION` of the peak wavelength, at
+    the instants :func:`foam_schedule` gives: a fixed window of three decay times
+    (Monahan 1971 at the water's salinity) before ``surface.time_s``, one step per
+    :data:`FOAM_STEPS_PER_PEAK_PERIOD` of the peak period. Foam made at an earlier
+    time stays with its water, which the waves' Stokes drift
+    (:meth:`~marineopt.waves.synthesis.WaveField.stokes_drift_m_s`, along the waves)
+    has carried on by its age; each instant stands for the step around it, over which
+    the breaking crests ran on at the peak phase speed, so its foam is a trail of that
+    length along the waves (:func:`_trail`). A pure function of the scene and its
+    time: no state passes between frames.
     """
     from scipy import ndimage
 
-    from marineopt.foam import (foam_history_times, persistent_foam,
-                                whitecap_decay_time_monahan1971)
+    from marineopt.foam import persistent_foam
 
-    tau = float(whitecap_decay_time_monahan1971(getattr(scene.water, "salinity_psu", 35.0)))
-    lam_p = float(getattr(field, "peak_wavelength_m", float("nan")))
-    from marineopt.waves.dispersion import angular_frequency
-
-    if math.isfinite(lam_p) and lam_p > 0:
-        t_p = 2.0 * math.pi / float(angular_frequency(np.array(2.0 * math.pi / lam_p),
-                                                      field.depth_m))
-        step = t_p / FOAM_STEPS_PER_PEAK_PERIOD
-    else:
-        step = tau / 8.0
+    fs = foam_schedule(scene)
     t = float(scene.surface.time_s)
-    times = foam_history_times(t, tau, step)
     ux, uy = field.stokes_drift_m_s()
     cell = field.size_m / field.resolution
     breaking = []
-    k_max = (2.0 * math.pi / (BREAKING_MIN_WAVELENGTH_FRACTION * lam_p)
-             if math.isfinite(lam_p) and lam_p > 0 else math.inf)
-    for tj in times:
-        b = np.asarray(field.breaking_indicator(tj, choppiness, k_max_rad_m=k_max), dtype=float)
+    for tj in fs.times_s:
+        b = np.asarray(field.breaking_indicator(tj, choppiness, k_max_rad_m=fs.k_max_rad_m),
+                       dtype=float)
         age = t - tj
         if age > 0.0 and (ux or uy):
             b = ndimage.shift(b, (uy * age / cell, ux * age / cell), order=1, mode="grid-wrap")
         breaking.append(b)
-    f = persistent_foam(breaking, t - times, foam_coverage(scene), decay_time_s=tau)
-    if math.isfinite(lam_p) and lam_p > 0:
-        f = _trail(f, cell, step * lam_p / t_p, sea_direction_deg(scene))
-    return f
+    f = persistent_foam(breaking, t - fs.times_s, foam_coverage(scene),
+                        decay_time_s=fs.decay_time_s)
+    return _trail(f, cell, fs.trail_m, sea_direction_deg(scene))
 
 
 def sea_direction_deg(scene) -> float:

@@ -1,0 +1,93 @@
+"""Cost of the FFT cascades and the persistent foam (issue 16), measured in one run.
+
+* The default preset (``ocean``) at 1920x1080, quality balanced, as planned (the
+  cascades on: the planner uses all three for this view) against the same frame with
+  ``[render.effects] cascades = "off"``: fresh processes, alternated on/off
+  :data:`RUNS` times so that the shared machine's drifting load falls on both alike;
+  the ratio of the medians (target: at most 1.2).
+* A 3840x2160 balanced frame of the same preset with the cascades on: peak RSS of the
+  main process and of its largest tile worker (target: under 2 GiB together).
+* The storm preset at 960x540 (persistent foam on): frame seconds, for the record.
+
+Each run is :mod:`bench_render`'s child process (plan, surface, intersection, shading,
+tone map, PNG). With ``--record`` the ``cascades`` section of ``benchmarks/RESULTS.md``
+is replaced; without it nothing tracked is written.
+
+Usage: ``.venv/bin/python benchmarks/bench_cascades.py [--record] [--runs N]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import os
+import statistics
+
+from _results import record_section, section_markers
+from bench_render import machine, run
+
+from marineopt.render.renderer import RENDER_WORKERS
+
+BEGIN, END = section_markers("cascades")
+
+#: Alternated on/off runs of the 1920x1080 frame.
+RUNS = 3
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--record", action="store_true",
+                    help="update benchmarks/RESULTS.md (tracked; never without this flag)")
+    ap.add_argument("--runs", type=int, default=RUNS, help="alternated runs of each setting")
+    a = ap.parse_args()
+    hd = {"width": 1920, "height": 1080, "quality": "balanced"}
+    times = {"on": [], "off": []}
+    last = {}
+    load0 = ", ".join(f"{x:.1f}" for x in os.getloadavg())
+    for i in range(a.runs):
+        for state in (("on", "off") if i % 2 == 0 else ("off", "on")):
+            render = dict(hd) if state == "on" else {**hd, "effects": {"cascades": "off"}}
+            r = run({"render": render})
+            times[state].append(r["frame_s"])
+            last[state] = r
+            print(f"1920x1080 cascades {state:3s}: {r['frame_s']:6.2f} s  spp {r['spp']}  "
+                  f"peak {r['peak_rss_mib']:.0f} MiB", flush=True)
+    med = {k: statistics.median(v) for k, v in times.items()}
+    ratio = med["on"] / med["off"]
+    print(f"median on {med['on']:.2f} s, off {med['off']:.2f} s: ratio {ratio:.2f}", flush=True)
+    big = run({"render": {"width": 3840, "height": 2160, "quality": "balanced"}})
+    total = big["peak_rss_mib"] + RENDER_WORKERS * big["peak_rss_child_mib"]
+    print(f"3840x2160 balanced, cascades on: {big['frame_s']:.1f} s, peak {big['peak_rss_mib']:.0f}"
+          f" MiB + {RENDER_WORKERS} x {big['peak_rss_child_mib']:.0f} MiB", flush=True)
+    storm = run({"preset": "storm", "render": {"width": 960, "height": 540}})
+    print(f"storm 960x540: {storm['frame_s']:.2f} s, effects {', '.join(storm['effects_on'])}",
+          flush=True)
+    if not a.record:
+        return
+    load1 = ", ".join(f"{x:.1f}" for x in os.getloadavg())
+    lines = [BEGIN, "## cascades and persistent foam (benchmarks/bench_cascades.py)", "",
+             f"{dt.date.today().isoformat()}; {machine()}; load average before {load0}, after "
+             f"{load1}: the machine is shared with other engineers' jobs (2 cores), so the "
+             "absolute seconds are noisy; the on/off ratio is from the same run, the settings "
+             "alternated in fresh processes.", "",
+             "Default preset (`ocean`), 1920x1080, balanced (the planner's "
+             f"{last['on']['spp']} samples per pixel in both), frame = plan + surface + "
+             "intersection + shading + tone map + PNG:", "",
+             "| cascades | runs [s] | median [s] | peak RSS [MiB] |", "|---|---|---|---|"]
+    for k in ("on", "off"):
+        lines.append(f"| {k} | {', '.join(f'{x:.2f}' for x in times[k])} | {med[k]:.2f} | "
+                     f"{last[k]['peak_rss_mib']:.0f} |")
+    lines += ["", f"Ratio on / off (medians): {ratio:.2f} (target <= 1.2: "
+                  f"{'met' if ratio <= 1.2 else 'NOT met'}).", "",
+              f"3840x2160 balanced, cascades on: {big['frame_s']:.1f} s; peak RSS of the main "
+              f"process {big['peak_rss_mib']:.0f} MiB, largest tile worker "
+              f"{big['peak_rss_child_mib']:.0f} MiB: at most {total:.0f} MiB with "
+              f"{RENDER_WORKERS} workers (an upper bound: forked workers share pages), target "
+              f"2048 MiB ({'met' if total < 2048 else 'NOT met'}).", "",
+              f"Storm preset, 960x540 balanced (persistent foam): {storm['frame_s']:.2f} s; "
+              f"effects on: {', '.join(storm['effects_on'])}.", END]
+    record_section("cascades", "\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
