@@ -160,3 +160,26 @@ def test_foam_is_a_pure_function_of_time_and_persists(storm):
     kept = overlap(a, at(21.0))
     assert kept > inst + 0.2, (kept, inst)
     assert overlap(a, at(20.0 + 11.6)) < 0.5 * kept
+
+
+@pytest.mark.parametrize("name", ["ocean", "coastal"])
+def test_skipped_foam_is_invisible_at_480x270(name):
+    """Honesty at a realistic size: where the planner skips the (new) foam, forcing it on
+    changes the frame by less than CIE Delta E 2000 = 1 at the 99th percentile."""
+    import colour
+
+    from marineopt.render.plan import plan_scene
+    from marineopt.render.renderer import render_scene
+    from marineopt.spectral import auto_key
+
+    from test_plan import _lab  # noqa: E402
+
+    scene = preset(name).replace(render={"width": 480, "height": 270})
+    plan = plan_scene(scene)
+    assert not plan.enabled("foam"), plan.effects["foam"].reason
+    base = render_scene(scene, plan=plan)
+    on = render_scene(scene.replace(render={"effects": {"foam": "on"}}))
+    assert on.plan.enabled("foam")
+    key = auto_key(base.xyz[..., 1])
+    de = colour.delta_E(_lab(base.xyz, key), _lab(on.xyz, key), method="CIE 2000")
+    assert np.percentile(de, 99) < 1.0, np.percentile(de, 99)

@@ -21,9 +21,10 @@ import numpy as np
 from marineopt.render.intersect import PeriodicSurface, bilinear_periodic
 from marineopt.waves.sea import is_calm_wind
 
-__all__ = ["SceneSurface", "surface_for_scene", "build_cascades", "combined_sample", "periodic_surface", "build_wave_field", "scene_sea",
-           "shallow_water_note", "foam_intensity", "foam_schedule", "foam_note", "foam_texture", "FOAM_UPSAMPLE",
-           "foam_coverage", "subgrid_slope_variance"]
+__all__ = ["SceneSurface", "surface_for_scene", "build_cascades", "combined_sample",
+           "periodic_surface", "build_wave_field", "scene_sea", "shallow_water_note",
+           "foam_intensity", "foam_schedule", "foam_note", "foam_texture", "FOAM_UPSAMPLE",
+           "FoamSchedule", "foam_coverage", "subgrid_slope_variance"]
 
 
 class SceneSurface(NamedTuple):
@@ -232,7 +233,8 @@ def foam_note(scene, cell_m: float | None = None) -> str:
     """One line for ``--explain``: how the scene's foam is made."""
     fs = foam_schedule(scene)
     note = (f"persistent foam: breaking of waves over {2 * math.pi / fs.k_max_rad_m:.3g} m "
-            f"(Jacobian), {fs.times_s.size} instants over the last {fs.times_s[0] - fs.times_s[-1]:.3g} s "
+            f"(Jacobian), {fs.times_s.size} instants over the last "
+            f"{fs.times_s[0] - fs.times_s[-1]:.3g} s "
             f"decayed by Monahan's {fs.decay_time_s:.3g} s, trails of {fs.trail_m:.3g} m "
             "along the waves")
     if cell_m:
