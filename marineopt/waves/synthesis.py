@@ -764,7 +764,7 @@ class WaveField:
         ws = self._workspace(4)
         buf = ws["buf"][:4]
         kx, ky = self._kx, self._ky
-        keep = (kx * kx + ky * ky <= k_max_rad_m ** 2) if math.isfinite(k_max_rad_m) else 1.0
+        keep = (np.hypot(kx, ky) <= k_max_rad_m) if math.isfinite(k_max_rad_m) else 1.0
         if choppiness > 0:
             lam = self._scaled("_inv_k", choppiness) * keep
             steps = [(1, 0, -(kx * kx) * lam), (2, 0, -(ky * ky) * lam),
@@ -797,14 +797,20 @@ class WaveField:
         k = np.hypot(kx, ky)
         w = np.ones(a2.shape[1])
         w[0] = 0.5  # the kx = 0 column holds k and -k both
-        if math.isfinite(self.depth_m):
-            kd = np.minimum(k * self.depth_m, 20.0)
-            with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(all="ignore"):
+            if math.isfinite(self.depth_m):
+                kd = np.minimum(k * self.depth_m, 20.0)
                 depth_f = np.where(kd > 0, np.cosh(2 * kd) / (2 * np.sinh(kd) ** 2), 0.0)
-        else:
-            depth_f = 1.0
-        c = 4.0 * self._omega.astype(float) * (a2 - b2) * depth_f * w[None, :]
-        return float(np.sum(c * kx)), float(np.sum(c * ky))
+            else:
+                depth_f = 1.0
+            c = 4.0 * self._omega.astype(float) * (a2 - b2) * depth_f * w[None, :]
+            # water far shallower than any wavelength: the linear drift has no meaning
+            # (it diverges as 1 / (kd)^2); such components carry none
+            c = np.where(np.isfinite(c), c, 0.0)
+            ux, uy = float(np.sum(c * kx)), float(np.sum(c * ky))
+        if not (math.isfinite(ux) and math.isfinite(uy)):
+            return 0.0, 0.0
+        return ux, uy
 
     def spectra(self, time_s: float = 0.0) -> np.ndarray:
         """Half-grid Fourier amplitudes ``h(k, t)`` (rfft layout, ``(N, N/2 + 1)``)."""
