@@ -206,6 +206,13 @@ def pyramid_lookup(pyramid, cell_m: float, x: FloatArray, y: FloatArray,
     return out
 
 
+#: A finer cascade is statistical for footprints of this many of its longest waves or
+#: more: the footprint's box filter has then averaged its slopes to their variance, so a
+#: ray takes the cascade's whole-patch moments without a lookup (the planner skips a
+#: cascade altogether on the same criterion, ``plan.CASCADE_FOOTPRINT_WAVELENGTHS``).
+DETAIL_FOOTPRINT_WAVELENGTHS = 2.0
+
+
 @dataclass(frozen=True)
 class SlopeLayer:
     """A finer FFT cascade as the ray caster sees it: a periodic slope field of its own
@@ -223,10 +230,15 @@ class SlopeLayer:
     pyramid: tuple[np.ndarray, ...]
     #: Per-axis slope variance and covariance over the whole patch (the top level). [unitless]
     total: tuple[float, float, float, float, float]
+    #: Longest waves the layer carries (its band's lower edge); inf: unknown. [m]
+    longest_m: float = math.inf
 
     @classmethod
-    def from_grids(cls, height, slope_x, slope_y, *, size_m: float) -> "SlopeLayer":
-        """From N x N grids (``[iy, ix]``) of height [m] and slopes [unitless]."""
+    def from_grids(cls, height, slope_x, slope_y, *, size_m: float,
+                   longest_m: float = math.inf) -> "SlopeLayer":
+        """From N x N grids (``[iy, ix]``) of height [m] and slopes [unitless]; ``longest_m``
+        the longest waves it carries [m] (footprints of :data:`DETAIL_FOOTPRINT_WAVELENGTHS`
+        of them take the whole-patch moments)."""
         h = np.asarray(height, dtype=np.float64)
         sx = np.asarray(slope_x, dtype=np.float64)
         sy = np.asarray(slope_y, dtype=np.float64)
@@ -234,13 +246,23 @@ class SlopeLayer:
         pyr = tuple(np.ascontiguousarray(a, dtype=np.float32) for a in _moment_pyramid(level0))
         top = tuple(float(v) for v in pyr[-1][0, 0])
         return cls(float(size_m), float(size_m) / h.shape[0], h.astype(np.float32), pyr,
-                   top)  # type: ignore[arg-type]
+                   top, float(longest_m))  # type: ignore[arg-type]
 
     def moments(self, x: FloatArray, y: FloatArray, footprint_m: FloatArray) -> np.ndarray:
         """``(M, 5)`` float32 slope moments over square footprints of side ``footprint_m`` [m]
-        (trilinear in the pyramid; footprints of a patch or more take its whole-patch values
-        without a lookup)."""
-        return pyramid_lookup(self.pyramid, self.cell_m, x, y, footprint_m)
+        (trilinear in the pyramid; footprints of a patch, or of
+        :data:`DETAIL_FOOTPRINT_WAVELENGTHS` of its longest waves, or more take its
+        whole-patch values without a lookup)."""
+        limit = min(self.size_m, DETAIL_FOOTPRINT_WAVELENGTHS * self.longest_m)
+        fp = np.asarray(footprint_m)
+        near = fp < limit
+        if np.all(near):
+            return pyramid_lookup(self.pyramid, self.cell_m, x, y, fp)
+        out = np.empty(x.shape + (5,), dtype=np.float32)
+        out[...] = self.pyramid[-1][0, 0]
+        if np.any(near):
+            out[near] = pyramid_lookup(self.pyramid, self.cell_m, x[near], y[near], fp[near])
+        return out
 
     def height_at(self, x: FloatArray, y: FloatArray) -> FloatArray:
         """Bilinear height at world positions (tiled with the layer's period). [m]"""

@@ -70,6 +70,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from marineopt.render.intersect import DETAIL_FOOTPRINT_WAVELENGTHS
 from marineopt.render.scene import EFFECTS
 
 __all__ = [
@@ -117,7 +118,7 @@ RELATIVE_LUMINANCE_THRESHOLD = 0.01
 #: of its longest wavelengths (2 cells of the cascade before it). At one wavelength the
 #: box filter of the footprint already averages its slopes to their variance; the factor
 #: 2 is a margin for the probe (mean-plane hits, not the pixels' exact footprints).
-CASCADE_FOOTPRINT_WAVELENGTHS = 2.0
+CASCADE_FOOTPRINT_WAVELENGTHS = DETAIL_FOOTPRINT_WAVELENGTHS
 
 #: Foam is skipped when the pixels it visibly changes are fewer than this fraction
 #: of the image: half the 1 % that the 99th percentile ignores, the factor 2 a margin

@@ -418,6 +418,13 @@ def _unchop(sample) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return h, sx, sy
 
 
+def _longest_wave_m(field) -> float:
+    """Longest wave a band-limited cascade carries (its band's lower edge). [m]"""
+    k = np.hypot(field._kx, field._ky)
+    carried = field._power_half > 0
+    return float(2.0 * math.pi / k[carried].min()) if np.any(carried) else math.inf
+
+
 def periodic_surface(scene, surf: SceneSurface) -> PeriodicSurface:
     """The ray caster's view of the scene surface (heights, slope pyramid, foam)."""
     sample = surf.sample
@@ -438,8 +445,9 @@ def periodic_surface(scene, surf: SceneSurface) -> PeriodicSurface:
     y0 = float(sample.y_m[0])
     from marineopt.render.intersect import SlopeLayer
 
-    layers = tuple(SlopeLayer.from_grids(ds.height, ds.slope_x, ds.slope_y, size_m=ds.size_m)
-                   for _, ds in surf.detail)
+    layers = tuple(SlopeLayer.from_grids(ds.height, ds.slope_x, ds.slope_y, size_m=ds.size_m,
+                                         longest_m=_longest_wave_m(f))
+                   for f, ds in surf.detail)
     return PeriodicSurface.from_grids(h, sx, sy, size_m=sample.size_m, x0_m=x0, y0_m=y0,
                                       foam=foam,
                                       subgrid_slope_variance=subgrid_slope_variance(
