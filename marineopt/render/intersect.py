@@ -171,39 +171,76 @@ def _sample_pyramid_level(pyr, lev: int, u0, v0):
     return bilinear_periodic(grid, (u0 - dt(off)) * dt(1.0 / s), (v0 - dt(off)) * dt(1.0 / s))
 
 
+_PACKED: dict[int, tuple] = {}
+
+
+def _packed_pyramid(pyramid) -> tuple[np.ndarray, np.ndarray]:
+    """All levels of a mip pyramid in one ``(cells, C)`` float32 array, and each level's
+    first row in it (cached on the pyramid's identity; pyramids are never modified)."""
+    hit = _PACKED.get(id(pyramid))
+    if hit is not None and hit[0] is pyramid:
+        return hit[1], hit[2]
+    c = pyramid[0].shape[2:] or (1,)
+    flat = np.concatenate([np.asarray(lvl, dtype=np.float32).reshape(-1, *c) for lvl in pyramid])
+    offsets = np.cumsum([0] + [lvl.shape[0] * lvl.shape[1] for lvl in pyramid[:-1]])
+    # one row (all channels of a node) as one opaque item: a 1-D take copies whole rows
+    flat = np.ascontiguousarray(flat).view(np.dtype((np.void, 4 * flat.shape[1]))).ravel()
+    if len(_PACKED) > 16:
+        _PACKED.clear()
+    _PACKED[id(pyramid)] = (pyramid, flat, offsets.astype(np.int64))
+    return flat, offsets.astype(np.int64)
+
+
 def pyramid_lookup(pyramid, cell_m: float, x: FloatArray, y: FloatArray,
                    footprint_m: FloatArray) -> np.ndarray:
-    """``(M, C)`` float32 averages of a periodic mip ``pyramid`` (float32 levels, node 0 at
-    the origin, cell ``cell_m`` [m]) over square footprints of side ``footprint_m`` [m] at
-    world positions ``x, y`` [m]: trilinear between the levels whose cells bracket the
-    footprint; a footprint of the whole patch or more takes the top level without a lookup."""
+    """``(M, C)`` float32 averages of a periodic mip ``pyramid`` (float32 levels of side a
+    power of two, node 0 at the origin, cell ``cell_m`` [m]) over square footprints of
+    side ``footprint_m`` [m] at world positions ``x, y`` [m]: trilinear between the levels
+    whose cells bracket the footprint (the top level for a footprint of the whole patch
+    or more), all levels gathered at once from one packed array."""
+    flat, offsets = _packed_pyramid(pyramid)
+    channels = flat.dtype.itemsize // 4
     n_levels = len(pyramid)
     n = pyramid[0].shape[0]
-    out = np.empty(x.shape + pyramid[-1].shape[2:], dtype=np.float32)
-    out[...] = pyramid[-1][0, 0]
+    x = np.asarray(x, dtype=float)
     with np.errstate(divide="ignore"):
-        level = np.log2(np.maximum(footprint_m, 1e-300) / cell_m)
-    near = level < n_levels - 1.0
-    if not np.any(near):
-        return out
-    level = np.maximum(level[near], 0.0)
-    l0 = np.floor(level).astype(np.int64)
+        level = np.log2(np.maximum(np.asarray(footprint_m, dtype=float), 1e-300) / cell_m)
+    level = np.clip(level, 0.0, n_levels - 1.0)
+    l0 = np.minimum(np.floor(level).astype(np.int64), n_levels - 1)
     w = (level - l0).astype(np.float32)
-    if out.ndim > 1:
-        w = w[:, None]
-    u0 = np.mod(x[near] / cell_m, n).astype(np.float32)
-    v0 = np.mod(y[near] / cell_m, n).astype(np.float32)
-    res = np.empty((u0.size,) + out.shape[1:], dtype=np.float32)
-    for lev in np.unique(l0):
-        m = l0 == lev
-        a = _sample_pyramid_level(pyramid, int(lev), u0[m], v0[m])
-        b = _sample_pyramid_level(pyramid, int(lev) + 1, u0[m], v0[m])
-        b -= a
-        b *= w[m]
-        b += a
-        res[m] = b
-    out[near] = res
-    return out
+    u = np.mod(x / cell_m, n).astype(np.float32)
+    v = np.mod(np.asarray(y, dtype=float) / cell_m, n).astype(np.float32)
+
+    def at(lev):
+        scale = np.ldexp(np.float32(1.0), -lev.astype(np.int32)).astype(np.float32)  # 2^-L
+        size = n >> lev
+        off = (1.0 / scale - 1.0) * np.float32(0.5)
+        uu = (u - off) * scale
+        vv = (v - off) * scale
+        fu0 = np.floor(uu)
+        fv0 = np.floor(vv)
+        fu = (uu - fu0)[:, None]
+        fv = (vv - fv0)[:, None]
+        mask = size - 1
+        i0 = fu0.astype(np.int64) & mask
+        j0 = fv0.astype(np.int64) & mask
+        i1 = (i0 + 1) & mask
+        j1 = (j0 + 1) & mask
+        base = offsets[lev]
+        r0 = base + j0 * size
+        r1 = base + j1 * size
+        g00, g10, g01, g11 = (flat.take(r).view(np.float32).reshape(r.size, channels)
+                              for r in (r0 + i0, r0 + i1, r1 + i0, r1 + i1))
+        top = g00 + (g10 - g00) * fu
+        bot = g01 + (g11 - g01) * fu
+        return top + (bot - top) * fv
+
+    a = at(l0)
+    b = at(np.minimum(l0 + 1, n_levels - 1))
+    out = a + (b - a) * w[:, None]
+    if pyramid[0].ndim == 2:
+        out = out[:, 0]
+    return out.reshape(x.shape + out.shape[1:])
 
 
 #: A finer cascade is statistical for footprints of this many of its longest waves or
