@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import datetime as dt
 import os
+import resource
 import statistics
 
 from _results import record_section, section_markers
@@ -34,6 +35,17 @@ BEGIN, END = section_markers("cascades")
 RUNS = 3
 
 
+def run_cpu(args: dict) -> tuple[dict, float]:
+    """:func:`bench_render.run` and the CPU seconds [s] of the run: its process and the tile
+    workers it forked (all reaped by then), user + system. CPU time is what the shared
+    machine's load disturbs least (another job's load inflates wall time, not much the
+    work this frame does)."""
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    out = run(args)
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return out, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--record", action="store_true",
@@ -42,19 +54,23 @@ def main() -> None:
     a = ap.parse_args()
     hd = {"width": 1920, "height": 1080, "quality": "balanced"}
     times = {"on": [], "off": []}
+    cpus = {"on": [], "off": []}
     last = {}
     load0 = ", ".join(f"{x:.1f}" for x in os.getloadavg())
     for i in range(a.runs):
         for state in (("on", "off") if i % 2 == 0 else ("off", "on")):
             render = dict(hd) if state == "on" else {**hd, "effects": {"cascades": "off"}}
-            r = run({"render": render})
+            r, cpu = run_cpu({"render": render})
             times[state].append(r["frame_s"])
+            cpus[state].append(cpu)
             last[state] = r
-            print(f"1920x1080 cascades {state:3s}: {r['frame_s']:6.2f} s  spp {r['spp']}  "
-                  f"peak {r['peak_rss_mib']:.0f} MiB", flush=True)
+            print(f"1920x1080 cascades {state:3s}: {r['frame_s']:6.2f} s wall, {cpu:6.2f} CPU s"
+                  f"  spp {r['spp']}  peak {r['peak_rss_mib']:.0f} MiB", flush=True)
     med = {k: statistics.median(v) for k, v in times.items()}
-    ratio = med["on"] / med["off"]
-    print(f"median on {med['on']:.2f} s, off {med['off']:.2f} s: ratio {ratio:.2f}", flush=True)
+    cmed = {k: statistics.median(v) for k, v in cpus.items()}
+    ratio = cmed["on"] / cmed["off"]
+    print(f"median CPU on {cmed['on']:.2f} s, off {cmed['off']:.2f} s: ratio {ratio:.2f} "
+          f"(wall {med['on'] / med['off']:.2f})", flush=True)
     big = run({"render": {"width": 3840, "height": 2160, "quality": "balanced"}})
     total = big["peak_rss_mib"] + RENDER_WORKERS * big["peak_rss_child_mib"]
     print(f"3840x2160 balanced, cascades on: {big['frame_s']:.1f} s, peak {big['peak_rss_mib']:.0f}"
@@ -73,12 +89,16 @@ def main() -> None:
              "Default preset (`ocean`), 1920x1080, balanced (the planner's "
              f"{last['on']['spp']} samples per pixel in both), frame = plan + surface + "
              "intersection + shading + tone map + PNG:", "",
-             "| cascades | runs [s] | median [s] | peak RSS [MiB] |", "|---|---|---|---|"]
+             "| cascades | CPU per run [s] | median CPU [s] | wall per run [s] | median wall [s] "
+             "| peak RSS [MiB] |", "|---|---|---|---|---|---|"]
     for k in ("on", "off"):
-        lines.append(f"| {k} | {', '.join(f'{x:.2f}' for x in times[k])} | {med[k]:.2f} | "
+        lines.append(f"| {k} | {', '.join(f'{x:.2f}' for x in cpus[k])} | {cmed[k]:.2f} | "
+                     f"{', '.join(f'{x:.2f}' for x in times[k])} | {med[k]:.2f} | "
                      f"{last[k]['peak_rss_mib']:.0f} |")
-    lines += ["", f"Ratio on / off (medians): {ratio:.2f} (target <= 1.2: "
-                  f"{'met' if ratio <= 1.2 else 'NOT met'}).", "",
+    lines += ["", f"Ratio on / off of the median CPU seconds (the process and its tile "
+                  f"workers): {ratio:.2f} (target <= 1.2: {'met' if ratio <= 1.2 else 'NOT met'}); "
+                  f"of the median wall seconds {med['on'] / med['off']:.2f} (the wall clock "
+                  "follows the other jobs' load).", "",
               f"3840x2160 balanced, cascades on: {big['frame_s']:.1f} s; peak RSS of the main "
               f"process {big['peak_rss_mib']:.0f} MiB, largest tile worker "
               f"{big['peak_rss_child_mib']:.0f} MiB: at most {total:.0f} MiB with "
