@@ -18,9 +18,10 @@ the scene needs it, with a reason and an estimated contribution:
     anyway (the remainder shrinks by exactly what the cascades resolve), so
     skipping them changes nothing visible (``tests/test_cascades.py`` renders it).
 ``foam``
-    what the view sees of the foam mask: the scene's surface (the same one the
-    renderer uses, Monahan's coverage placed by paper eq. 2 on the breaking
-    cells) is met by a probe of camera rays, each looks up the foam fraction of
+    what the view sees of the foam: the scene's surface (the same one the
+    renderer uses, with its persistent foam texture, calibrated to Monahan's
+    coverage of paper eq. 2: :func:`marineopt.render.surface.foam_intensity`)
+    is met by a probe of camera rays, each looks up the foam fraction of
     its pixel's footprint (as the renderer does) and is shaded with and without
     foam; foam is skipped when the pixels whose luminance it changes by
     :data:`RELATIVE_LUMINANCE_THRESHOLD` or more are fewer than
