@@ -51,6 +51,7 @@ import numpy as np
 from marineopt._typing import FloatArray
 
 __all__ = [
+    "SlopeLayer",
     "FilteredSlopes",
     "Hit",
     "PeriodicSurface",
@@ -152,6 +153,160 @@ class FilteredSlopes(NamedTuple):
     foam: FloatArray
 
 
+def _moment_pyramid(level0: np.ndarray) -> list[np.ndarray]:
+    """Mip pyramid of per-node moments (2 x 2 box averages down to one node)."""
+    pyramid = [level0]
+    cur = level0
+    while cur.shape[0] > 1:
+        cur = 0.25 * (cur[0::2, 0::2] + cur[1::2, 0::2] + cur[0::2, 1::2] + cur[1::2, 1::2])
+        pyramid.append(cur)
+    return pyramid
+
+
+def _sample_pyramid_level(pyr, lev: int, u0, v0):
+    s = 2.0 ** lev
+    off = (s - 1.0) / 2.0
+    grid = pyr[lev]
+    dt = grid.dtype.type
+    return bilinear_periodic(grid, (u0 - dt(off)) * dt(1.0 / s), (v0 - dt(off)) * dt(1.0 / s))
+
+
+_PACKED: dict[int, tuple] = {}
+
+
+def _packed_pyramid(pyramid) -> tuple[np.ndarray, np.ndarray]:
+    """All levels of a mip pyramid in one ``(cells, C)`` float32 array, and each level's
+    first row in it (cached on the pyramid's identity; pyramids are never modified)."""
+    hit = _PACKED.get(id(pyramid))
+    if hit is not None and hit[0] is pyramid:
+        return hit[1], hit[2]
+    c = pyramid[0].shape[2:] or (1,)
+    flat = np.concatenate([np.asarray(lvl, dtype=np.float32).reshape(-1, *c) for lvl in pyramid])
+    offsets = np.cumsum([0] + [lvl.shape[0] * lvl.shape[1] for lvl in pyramid[:-1]])
+    # one row (all channels of a node) as one opaque item: a 1-D take copies whole rows
+    flat = np.ascontiguousarray(flat).view(np.dtype((np.void, 4 * flat.shape[1]))).ravel()
+    if len(_PACKED) > 16:
+        _PACKED.clear()
+    _PACKED[id(pyramid)] = (pyramid, flat, offsets.astype(np.int64))
+    return flat, offsets.astype(np.int64)
+
+
+def pyramid_lookup(pyramid, cell_m: float, x: FloatArray, y: FloatArray,
+                   footprint_m: FloatArray) -> np.ndarray:
+    """``(M, C)`` float32 averages of a periodic mip ``pyramid`` (float32 levels of side a
+    power of two, node 0 at the origin, cell ``cell_m`` [m]) over square footprints of
+    side ``footprint_m`` [m] at world positions ``x, y`` [m]: trilinear between the levels
+    whose cells bracket the footprint (the top level for a footprint of the whole patch
+    or more), all levels gathered at once from one packed array."""
+    flat, offsets = _packed_pyramid(pyramid)
+    channels = flat.dtype.itemsize // 4
+    n_levels = len(pyramid)
+    n = pyramid[0].shape[0]
+    x = np.asarray(x, dtype=float)
+    with np.errstate(divide="ignore"):
+        level = np.log2(np.maximum(np.asarray(footprint_m, dtype=float), 1e-300) / cell_m)
+    level = np.clip(level, 0.0, n_levels - 1.0)
+    l0 = np.minimum(np.floor(level).astype(np.int64), n_levels - 1)
+    w = (level - l0).astype(np.float32)
+    u = np.mod(x / cell_m, n).astype(np.float32)
+    v = np.mod(np.asarray(y, dtype=float) / cell_m, n).astype(np.float32)
+
+    def at(lev):
+        scale = np.ldexp(np.float32(1.0), -lev.astype(np.int32)).astype(np.float32)  # 2^-L
+        size = n >> lev
+        off = (1.0 / scale - 1.0) * np.float32(0.5)
+        uu = (u - off) * scale
+        vv = (v - off) * scale
+        fu0 = np.floor(uu)
+        fv0 = np.floor(vv)
+        fu = (uu - fu0)[:, None]
+        fv = (vv - fv0)[:, None]
+        mask = size - 1
+        i0 = fu0.astype(np.int64) & mask
+        j0 = fv0.astype(np.int64) & mask
+        i1 = (i0 + 1) & mask
+        j1 = (j0 + 1) & mask
+        base = offsets[lev]
+        r0 = base + j0 * size
+        r1 = base + j1 * size
+        g00, g10, g01, g11 = (flat.take(r).view(np.float32).reshape(r.size, channels)
+                              for r in (r0 + i0, r0 + i1, r1 + i0, r1 + i1))
+        top = g00 + (g10 - g00) * fu
+        bot = g01 + (g11 - g01) * fu
+        return top + (bot - top) * fv
+
+    a = at(l0)
+    b = at(np.minimum(l0 + 1, n_levels - 1))
+    out = a + (b - a) * w[:, None]
+    if pyramid[0].ndim == 2:
+        out = out[:, 0]
+    return out.reshape(x.shape + out.shape[1:])
+
+
+#: A finer cascade is statistical for footprints of this many of its longest waves or
+#: more: the footprint's box filter has then averaged its slopes to their variance, so a
+#: ray takes the cascade's whole-patch moments without a lookup (the planner skips a
+#: cascade altogether on the same criterion, ``plan.CASCADE_FOOTPRINT_WAVELENGTHS``).
+DETAIL_FOOTPRINT_WAVELENGTHS = 2.0
+
+
+@dataclass(frozen=True)
+class SlopeLayer:
+    """A finer FFT cascade as the ray caster sees it: a periodic slope field of its own
+    period with a mip pyramid of slope moments (``sx, sy, sx^2, sy^2, sx sy``, float32).
+
+    The marcher intersects the coarse cascade's heights only; a layer adds its slopes
+    (and, through its pyramid, their variance over a pixel's footprint) to the coarse
+    surface's, as production ocean renderers normal-map their finest cascades. Its
+    heights, a few centimetres, are kept for :meth:`height_at` (the mesh export).
+    """
+
+    size_m: float
+    cell_m: float
+    height: np.ndarray
+    pyramid: tuple[np.ndarray, ...]
+    #: Per-axis slope variance and covariance over the whole patch (the top level). [unitless]
+    total: tuple[float, float, float, float, float]
+    #: Longest waves the layer carries (its band's lower edge); inf: unknown. [m]
+    longest_m: float = math.inf
+
+    @classmethod
+    def from_grids(cls, height, slope_x, slope_y, *, size_m: float,
+                   longest_m: float = math.inf) -> "SlopeLayer":
+        """From N x N grids (``[iy, ix]``) of height [m] and slopes [unitless]; ``longest_m``
+        the longest waves it carries [m] (footprints of :data:`DETAIL_FOOTPRINT_WAVELENGTHS`
+        of them take the whole-patch moments)."""
+        h = np.asarray(height, dtype=np.float64)
+        sx = np.asarray(slope_x, dtype=np.float64)
+        sy = np.asarray(slope_y, dtype=np.float64)
+        level0 = np.stack([sx, sy, sx * sx, sy * sy, sx * sy], axis=-1)
+        pyr = tuple(np.ascontiguousarray(a, dtype=np.float32) for a in _moment_pyramid(level0))
+        top = tuple(float(v) for v in pyr[-1][0, 0])
+        return cls(float(size_m), float(size_m) / h.shape[0], h.astype(np.float32), pyr,
+                   top, float(longest_m))  # type: ignore[arg-type]
+
+    def moments(self, x: FloatArray, y: FloatArray, footprint_m: FloatArray) -> np.ndarray:
+        """``(M, 5)`` float32 slope moments over square footprints of side ``footprint_m`` [m]
+        (trilinear in the pyramid; footprints of a patch, or of
+        :data:`DETAIL_FOOTPRINT_WAVELENGTHS` of its longest waves, or more take its
+        whole-patch values without a lookup)."""
+        limit = min(self.size_m, DETAIL_FOOTPRINT_WAVELENGTHS * self.longest_m)
+        fp = np.asarray(footprint_m)
+        near = fp < limit
+        if np.all(near):
+            return pyramid_lookup(self.pyramid, self.cell_m, x, y, fp)
+        out = np.empty(x.shape + (5,), dtype=np.float32)
+        out[...] = self.pyramid[-1][0, 0]
+        if np.any(near):
+            out[near] = pyramid_lookup(self.pyramid, self.cell_m, x[near], y[near], fp[near])
+        return out
+
+    def height_at(self, x: FloatArray, y: FloatArray) -> FloatArray:
+        """Bilinear height at world positions (tiled with the layer's period). [m]"""
+        return bilinear_periodic(self.height.astype(np.float64), np.asarray(x) / self.cell_m,
+                                 np.asarray(y) / self.cell_m)
+
+
 @dataclass(frozen=True)
 class PeriodicSurface:
     """A periodic height field with a mip pyramid of slope moments.
@@ -171,18 +326,35 @@ class PeriodicSurface:
     max_slope: float
     pyramid: tuple[FloatArray, ...]
     subgrid_slope_variance: float
+    #: Finer cascades (:class:`SlopeLayer`) whose slopes add to the coarse grid's.
+    detail: tuple = ()
+    #: Foam cover texture finer than the grid (mip pyramid of float32 levels, node 0 at
+    #: ``(x0_m, y0_m)``) and its cell [m]; empty: the grid's own foam channel.
+    foam_pyramid: tuple = ()
+    foam_cell_m: float = 0.0
 
     @classmethod
     def from_grids(cls, height, slope_x, slope_y, *, size_m: float, x0_m: float = 0.0,
-                   y0_m: float = 0.0, foam=None, subgrid_slope_variance: float = 0.0
-                   ) -> "PeriodicSurface":
+                   y0_m: float = 0.0, foam=None, subgrid_slope_variance: float = 0.0,
+                   detail: tuple = (), foam_texture=None) -> "PeriodicSurface":
         """Build from N x N grids (``[iy, ix]``) of height [m], slopes [unitless], foam [bool].
 
         ``subgrid_slope_variance`` is the slope variance per axis of the waves
-        shorter than the grid resolves. [unitless]
+        shorter than the grid (and the ``detail`` cascades, :class:`SlopeLayer`)
+        resolve. [unitless] ``foam_texture``, an M x M grid of foam cover over the patch
+        (M a multiple of N), replaces ``foam`` (set to its cell means) for the lookups.
         """
         height = np.ascontiguousarray(height, dtype=np.float64)
         n = height.shape[0]
+        foam_pyr: tuple = ()
+        foam_cell = 0.0
+        if foam_texture is not None:
+            tex = np.asarray(foam_texture, dtype=np.float64)
+            r = tex.shape[0] // n
+            foam = tex.reshape(n, r, n, r).mean(axis=(1, 3))
+            foam_pyr = tuple(np.ascontiguousarray(a, dtype=np.float32)
+                             for a in _moment_pyramid(tex))
+            foam_cell = float(size_m) / tex.shape[0]
         if height.shape != (n, n) or n & (n - 1):
             raise ValueError(f"height grid must be N x N with N a power of two, got {height.shape}")
         dx = size_m / n
@@ -208,7 +380,8 @@ class PeriodicSurface:
                                      gx1 * gx1 + gy * gy, gx1 * gx1 + gy1 * gy1])
         max_slope = float(math.sqrt(corner2.max()) / dx)
         return cls(float(size_m), dx, float(x0_m), float(y0_m), height, float(height.min()),
-                   float(height.max()), max_slope, tuple(pyramid), float(subgrid_slope_variance))
+                   float(height.max()), max_slope, tuple(pyramid), float(subgrid_slope_variance),
+                   tuple(detail), foam_pyr, foam_cell)
 
     @property
     def resolution(self) -> int:
@@ -286,9 +459,25 @@ class PeriodicSurface:
         var_x = np.maximum(out[..., _CH_SXX] - sx * sx, 0.0) + sub
         var_y = np.maximum(out[..., _CH_SYY] - sy * sy, 0.0) + sub
         cov = out[..., _CH_SXY] - sx * sy
+        if self.detail:
+            # independent cascades: slopes add, and so do their variances over the footprint
+            sx, sy = sx.copy(), sy.copy()
+            for layer in self.detail:
+                m = layer.moments(x, y, fp).astype(float)
+                lx, ly = m[..., 0], m[..., 1]
+                sx += lx
+                sy += ly
+                var_x += np.maximum(m[..., 2] - lx * lx, 0.0)
+                var_y += np.maximum(m[..., 3] - ly * ly, 0.0)
+                cov += m[..., 4] - lx * ly
         lim = 0.999 * np.sqrt(var_x * var_y)
         cov = np.clip(cov, -lim, lim)
-        return FilteredSlopes(sx, sy, var_x, var_y, cov, np.clip(out[..., _CH_FOAM], 0.0, 1.0))
+        if self.foam_pyramid:
+            foam = pyramid_lookup(self.foam_pyramid, self.foam_cell_m, x - self.x0_m,
+                                  y - self.y0_m, fp).astype(float)
+        else:
+            foam = out[..., _CH_FOAM]
+        return FilteredSlopes(sx, sy, var_x, var_y, cov, np.clip(foam, 0.0, 1.0))
 
     def _pyramid32(self) -> tuple[np.ndarray, ...]:
         """The mip pyramid in float32 (computed once per surface)."""

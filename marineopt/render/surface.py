@@ -21,9 +21,10 @@ import numpy as np
 from marineopt.render.intersect import PeriodicSurface, bilinear_periodic
 from marineopt.waves.sea import is_calm_wind
 
-__all__ = ["SceneSurface", "surface_for_scene", "periodic_surface", "build_wave_field", "scene_sea",
-           "shallow_water_note",
-           "foam_coverage", "subgrid_slope_variance"]
+__all__ = ["SceneSurface", "surface_for_scene", "build_cascades", "combined_sample",
+           "periodic_surface", "build_wave_field", "scene_sea", "shallow_water_note",
+           "foam_intensity", "foam_schedule", "foam_note", "foam_texture", "FOAM_UPSAMPLE",
+           "FoamSchedule", "foam_coverage", "subgrid_slope_variance"]
 
 
 class SceneSurface(NamedTuple):
@@ -34,13 +35,19 @@ class SceneSurface(NamedTuple):
     wave_field : marineopt.waves.synthesis.WaveField
     sample : marineopt.waves.synthesis.SurfaceSample
         The surface at ``scene.surface.time_s`` with the planned choppiness.
-    foam : (N, N) bool ndarray
-        Foam-covered cells (all False when the plan skips foam).
+    foam : (N, N) float ndarray
+        Foam cover of each cell of the undisplaced grid in [0, 1], its mean Monahan's
+        coverage (all 0 when the plan skips foam).
     """
 
     wave_field: object
     sample: object
     foam: np.ndarray
+    #: The finer cascades (:mod:`marineopt.waves.cascades`) as ``(WaveField,
+    #: SurfaceSample)`` pairs, empty when the plan uses one cascade.
+    detail: tuple = ()
+    #: Foam intensity on the undisplaced grid (:func:`foam_intensity`), None without foam.
+    foam_intensity: np.ndarray | None = None
 
 
 def build_wave_field(scene, *, waves: bool = True):
@@ -62,6 +69,24 @@ def build_wave_field(scene, *, waves: bool = True):
         return WaveField.from_spectrum(sea.omega_spectrum, sea.spreading, size_m=s.size_m,
                                        resolution=s.resolution, seed=s.seed,
                                        depth_m=sea.depth_m)
+
+
+def build_cascades(scene, cascades: int):
+    """The scene's :class:`~marineopt.waves.cascades.CascadeSet` of ``cascades`` cascades
+    (at a wind above zero; 1 is :func:`build_wave_field`'s field)."""
+    from marineopt.waves.cascades import CascadeSet
+    from marineopt.waves.synthesis import GridResolutionWarning
+
+    s = scene.surface
+    sea = scene_sea(scene)
+    with warnings.catch_warnings():
+        if sea.depth_limited:  # as in build_wave_field
+            warnings.simplefilter("ignore", GridResolutionWarning)
+        return CascadeSet.from_spectrum(sea.omega_spectrum, sea.spreading, size_m=s.size_m,
+                                        resolution=s.resolution, seed=s.seed,
+                                        cascades=cascades,
+                                        cascade_resolution=s.cascade_resolution,
+                                        depth_m=sea.depth_m)
 
 
 def scene_sea(scene):
@@ -129,35 +154,232 @@ def surface_for_scene(scene, *, plan=None) -> SceneSurface:
         from marineopt.render.plan import plan_scene
 
         plan = plan_scene(scene)
-    field = build_wave_field(scene, waves=plan.enabled("waves"))
+    n_cascades = int(getattr(plan, "cascades", 1))
+    detail: tuple = ()
+    if (n_cascades > 1 and plan.enabled("waves")
+            and not is_calm_wind(scene.wind.speed_m_s)):
+        cs = build_cascades(scene, n_cascades)
+        field = cs.fields[0]
+        detail = tuple((f, f.sample(scene.surface.time_s)) for f in cs.fields[1:])
+    else:
+        field = build_wave_field(scene, waves=plan.enabled("waves"))
     chop = scene.surface.choppiness if plan.enabled("choppy") else 0.0
     sample = field.sample(scene.surface.time_s, choppiness=chop)
     n = scene.surface.resolution
+    intensity = None
+    foam = np.zeros((n, n))
     if plan.enabled("foam"):
-        from marineopt.waves.synthesis import place_foam
-
         cov = foam_coverage(scene)
         if cov > 0.0 and not getattr(field, "is_flat", False):
-            foam = place_foam(sample, cov)
-        else:
-            foam = np.zeros((n, n), dtype=bool)
-    else:
-        foam = np.zeros((n, n), dtype=bool)
-    return SceneSurface(field, sample, foam)
+            from marineopt.foam import foam_opacity
+
+            intensity = foam_intensity(scene, field, chop)
+            foam = foam_opacity(intensity, cov)
+    return SceneSurface(field, sample, foam, detail, intensity)
 
 
-def subgrid_slope_variance(scene, wave_field) -> float:
+#: Foam texture cells per side of one wave-grid cell: the foam's sub-cell shape.
+FOAM_UPSAMPLE = 4
+
+#: Largest side of the foam texture (memory: 16 MB of float32 at 2048).
+FOAM_MAX_TEXTURE = 2048
+
+#: Shortest breaking waves, as a fraction of the peak wavelength: Gemmrich & Farmer
+#: (1999) found breaking predominantly at wave scales between 5 % and 80 % of the
+#: dominant wave scale (as summarised in J. Atmos. Oceanic Technol. 22(3), 2005,
+#: introduction). The breaking indicator is the Jacobian of the waves longer than
+#: this, so foam forms on the crests of breaking waves, not on the grid's shortest
+#: ripples (whose Jacobian, a second derivative, would otherwise dominate).
+BREAKING_MIN_WAVELENGTH_FRACTION = 0.05
+
+#: Steps of the foam's memory of earlier breaking per peak period: the crests move a
+#: sixteenth of the peak wavelength between two remembered instants, so the foam they
+#: leave is a trail, not a row of copies (a design choice).
+FOAM_STEPS_PER_PEAK_PERIOD = 16
+
+
+class FoamSchedule(NamedTuple):
+    """What the foam of a scene remembers (:func:`foam_schedule`)."""
+
+    #: Decay time of foam area, Monahan (1971) at the water's salinity. [s]
+    decay_time_s: float
+    #: Step between remembered instants (peak period / FOAM_STEPS_PER_PEAK_PERIOD). [s]
+    step_s: float
+    #: The remembered instants, the scene's time first. [s]
+    times_s: np.ndarray
+    #: Largest wave number of the breaking waves (BREAKING_MIN_WAVELENGTH_FRACTION). [rad m^-1]
+    k_max_rad_m: float
+    #: Length of the trail one step stands for: the peak phase speed times the step. [m]
+    trail_m: float
+
+
+def foam_schedule(scene) -> FoamSchedule:
+    """The remembered instants and scales of the scene's foam (see :func:`foam_intensity`)."""
+    from marineopt.foam import foam_history_times, whitecap_decay_time_monahan1971
+    from marineopt.waves.dispersion import wavenumber
+
+    sea = scene_sea(scene)
+    tau = float(whitecap_decay_time_monahan1971(scene.water.salinity_psu))
+    t_p = 2.0 * math.pi / sea.omega_p_rad_s
+    lam_p = 2.0 * math.pi / float(wavenumber(np.array(sea.omega_p_rad_s), sea.depth_m))
+    step = t_p / FOAM_STEPS_PER_PEAK_PERIOD
+    times = foam_history_times(float(scene.surface.time_s), tau, step)
+    return FoamSchedule(tau, step, times,
+                        2.0 * math.pi / (BREAKING_MIN_WAVELENGTH_FRACTION * lam_p),
+                        lam_p / t_p * step)
+
+
+def foam_note(scene, cell_m: float | None = None) -> str:
+    """One line for ``--explain``: how the scene's foam is made."""
+    fs = foam_schedule(scene)
+    note = (f"persistent foam: breaking of waves over {2 * math.pi / fs.k_max_rad_m:.3g} m "
+            f"(Jacobian), {fs.times_s.size} instants over the last "
+            f"{fs.times_s[0] - fs.times_s[-1]:.3g} s "
+            f"decayed by Monahan's {fs.decay_time_s:.3g} s, trails of {fs.trail_m:.3g} m "
+            "along the waves")
+    if cell_m:
+        note += f", foam texture {cell_m:.3g} m"
+    return note
+
+
+def foam_intensity(scene, field, choppiness: float) -> np.ndarray:
+    r"""Foam intensity of the scene at its time, in the water's (undisplaced) coordinates.
+
+    :func:`marineopt.foam.persistent_foam` of the breaking indicator
+    (:meth:`~marineopt.waves.synthesis.WaveField.breaking_indicator`: minus the
+    Jacobian of the choppy surface, or the slope without choppiness) of the waves
+    longer than :data:`BREAKING_MIN_WAVELENGTH_FRACTION` of the peak wavelength, at
+    the instants :func:`foam_schedule` gives: a fixed window of three decay times
+    (Monahan 1971 at the water's salinity) before ``surface.time_s``, one step per
+    :data:`FOAM_STEPS_PER_PEAK_PERIOD` of the peak period. Foam made at an earlier
+    time stays with its water, which the waves' Stokes drift
+    (:meth:`~marineopt.waves.synthesis.WaveField.stokes_drift_m_s`, along the waves)
+    has carried on by its age; each instant stands for the step around it, over which
+    the breaking crests ran on at the peak phase speed, so its foam is a trail of that
+    length along the waves (:func:`_trail`). A pure function of the scene and its
+    time: no state passes between frames.
+    """
+    from scipy import ndimage
+
+    from marineopt.foam import persistent_foam
+
+    fs = foam_schedule(scene)
+    t = float(scene.surface.time_s)
+    ux, uy = field.stokes_drift_m_s()
+    cell = field.size_m / field.resolution
+    breaking = []
+    for tj in fs.times_s:
+        b = np.asarray(field.breaking_indicator(tj, choppiness, k_max_rad_m=fs.k_max_rad_m),
+                       dtype=float)
+        age = t - tj
+        if age > 0.0 and (ux or uy):
+            b = ndimage.shift(b, (uy * age / cell, ux * age / cell), order=1, mode="grid-wrap")
+        breaking.append(b)
+    f = persistent_foam(breaking, t - fs.times_s, foam_coverage(scene),
+                        decay_time_s=fs.decay_time_s)
+    return _trail(f, cell, fs.trail_m, sea_direction_deg(scene))
+
+
+def sea_direction_deg(scene) -> float:
+    """Direction the scene's waves travel towards, clockwise from north. [deg]"""
+    return float(scene.wind.waves_towards_deg)
+
+
+def _trail(f: np.ndarray, cell_m: float, length_m: float, towards_deg: float) -> np.ndarray:
+    """``f`` averaged over a segment of ``length_m`` [m] along ``towards_deg`` (a box filter
+    in Fourier space, periodic): each remembered instant stands for the interval around it,
+    during which the breaking crests ran on at the peak phase speed (c_p dt = lambda_p dt /
+    T_p, deep water) and left their foam behind them."""
+    n = f.shape[0]
+    k = np.fft.fftfreq(n, d=cell_m) * 2.0 * math.pi
+    kx = np.fft.rfftfreq(n, d=cell_m) * 2.0 * math.pi
+    th = math.radians(towards_deg)
+    ex, ey = math.sin(th), math.cos(th)
+    kpar = kx[None, :] * ex + k[:, None] * ey
+    kernel = np.sinc(kpar * length_m / (2.0 * math.pi))  # np.sinc(x) = sin(pi x)/(pi x)
+    return np.maximum(np.fft.irfft2(np.fft.rfft2(f) * kernel, s=f.shape), 0.0)
+
+
+def foam_texture(scene, intensity: np.ndarray, sample) -> np.ndarray:
+    """The render's foam cover: ``intensity`` moved with the choppy sheet onto the regular
+    grid, upsampled :data:`FOAM_UPSAMPLE` times (cubic spline, periodic; at most
+    :data:`FOAM_MAX_TEXTURE` texels a side) and calibrated by
+    :func:`marineopt.foam.foam_opacity` so that its mean is Monahan's coverage. [unitless]
+    """
+    from scipy import ndimage
+
+    from marineopt.foam import foam_opacity
+
+    f = np.asarray(intensity, dtype=float)
+    if getattr(sample, "choppiness", 0.0) > 0.0:
+        f = _resample_with_sheet(f, sample)
+    n = f.shape[0]
+    r = max(1, min(FOAM_UPSAMPLE, FOAM_MAX_TEXTURE // n))
+    if r > 1:
+        f = ndimage.zoom(f, r, order=3, mode="grid-wrap", grid_mode=True)
+        f = np.maximum(f, 0.0)
+    return foam_opacity(f, foam_coverage(scene))
+
+
+def _resample_with_sheet(grid: np.ndarray, sample) -> np.ndarray:
+    """A field on the undisplaced grid, moved with the choppy sheet onto the regular grid."""
+    n = sample.resolution
+    dx_m = sample.size_m / n
+    jj, ii = np.mgrid[0:n, 0:n].astype(float)
+    disp = np.stack([np.asarray(sample.disp_x, float), np.asarray(sample.disp_y, float)],
+                    -1) / dx_m
+    u, v = ii.copy(), jj.copy()
+    for _ in range(6):
+        dd = bilinear_periodic(disp, u, v)
+        u, v = ii - dd[..., 0], jj - dd[..., 1]
+    return bilinear_periodic(grid, u, v)
+
+
+def combined_sample(sample, detail_samples=()):
+    """The whole multi-scale surface at the vertices of cascade 0's grid.
+
+    ``sample`` (cascade 0, with its choppy displacement) with the heights and slopes of
+    the finer cascades' samples ``detail_samples`` added at each vertex's displaced
+    position, by the bilinear lookup the renderer uses for them
+    (:class:`~marineopt.render.intersect.SlopeLayer`). A vertex grid of cascade 0
+    samples the finer waves, shorter than its cells, only at its vertices: it is the
+    same surface, as coarse as the mesh. ``sample`` itself when there are no finer
+    cascades.
+    """
+    if not detail_samples:
+        return sample
+    pos = np.asarray(sample.positions, dtype=float)
+    x, y = pos[..., 0], pos[..., 1]
+    h = np.asarray(sample.height, dtype=float).copy()
+    sx = np.asarray(sample.slope_x, dtype=float).copy()
+    sy = np.asarray(sample.slope_y, dtype=float).copy()
+    for ds in detail_samples:
+        cell = ds.size_m / ds.resolution
+        grids = np.stack([np.asarray(a, dtype=float) for a in (ds.height, ds.slope_x,
+                                                                ds.slope_y)], axis=-1)
+        v = bilinear_periodic(grids, x / cell, y / cell)
+        h += v[..., 0]
+        sx += v[..., 1]
+        sy += v[..., 2]
+    return sample._replace(height=h, slope_x=sx, slope_y=sy)
+
+
+def subgrid_slope_variance(scene, wave_field, detail_fields=()) -> float:
     r"""Slope variance per axis of the waves shorter than the grid resolves. [unitless]
 
     Cox & Munk's (1954) clean-surface total mean-square slope
     (:func:`marineopt.waves.statistics.mean_square_slope_cox_munk1954`) minus
-    the grid's resolved expected mean-square slope, split evenly between the axes (an isotropic remainder: the capillary and short gravity
-    waves are much less directional than the peak). 0 at zero wind.
+    the grid's resolved expected mean-square slope, and minus that of the finer
+    cascades ``detail_fields`` (so no slope is counted twice: what the cascades
+    resolve leaves the statistical remainder), split evenly between the axes (an
+    isotropic remainder: the capillary and short gravity waves are much less
+    directional than the peak). 0 at zero wind.
     """
     if getattr(wave_field, "is_flat", False) or is_calm_wind(scene.wind.speed_m_s):
         return 0.0
     total = _cox_munk_mss(scene.wind.speed_m_s)
-    resolved = float(wave_field.mss_expected)
+    resolved = float(wave_field.mss_expected) + sum(float(f.mss_expected)
+                                                    for f in detail_fields)
     return max(total - resolved, 0.0) / 2.0
 
 
@@ -196,31 +418,39 @@ def _unchop(sample) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return h, sx, sy
 
 
+def _longest_wave_m(field) -> float:
+    """Longest wave a band-limited cascade carries (its band's lower edge). [m]"""
+    k = np.hypot(field._kx, field._ky)
+    carried = field._power_half > 0
+    return float(2.0 * math.pi / k[carried].min()) if np.any(carried) else math.inf
+
+
 def periodic_surface(scene, surf: SceneSurface) -> PeriodicSurface:
     """The ray caster's view of the scene surface (heights, slope pyramid, foam)."""
     sample = surf.sample
     foam = np.asarray(surf.foam, dtype=float)
+    texture = None
+    if surf.foam_intensity is not None:
+        texture = foam_texture(scene, surf.foam_intensity, sample)
     if getattr(sample, "choppiness", 0.0) > 0.0:
         h, sx, sy = _unchop(sample)
-        if foam.any():
+        if foam.any() and texture is None:
             # foam moves with the sheet: resample it like the height
-            n = sample.resolution
-            dx_m = sample.size_m / n
-            jj, ii = np.mgrid[0:n, 0:n].astype(float)
-            disp = np.stack([np.asarray(sample.disp_x, float),
-                             np.asarray(sample.disp_y, float)], -1) / dx_m
-            u, v = ii.copy(), jj.copy()
-            for _ in range(6):
-                dd = bilinear_periodic(disp, u, v)
-                u, v = ii - dd[..., 0], jj - dd[..., 1]
-            foam = np.clip(bilinear_periodic(foam, u, v), 0.0, 1.0)
+            foam = np.clip(_resample_with_sheet(foam, sample), 0.0, 1.0)
     else:
         h = np.asarray(sample.height, float)
         sx = np.asarray(sample.slope_x, float)
         sy = np.asarray(sample.slope_y, float)
     x0 = float(sample.x_m[0])
     y0 = float(sample.y_m[0])
+    from marineopt.render.intersect import SlopeLayer
+
+    layers = tuple(SlopeLayer.from_grids(ds.height, ds.slope_x, ds.slope_y, size_m=ds.size_m,
+                                         longest_m=_longest_wave_m(f))
+                   for f, ds in surf.detail)
     return PeriodicSurface.from_grids(h, sx, sy, size_m=sample.size_m, x0_m=x0, y0_m=y0,
                                       foam=foam,
                                       subgrid_slope_variance=subgrid_slope_variance(
-                                          scene, surf.wave_field))
+                                          scene, surf.wave_field,
+                                          [f for f, _ in surf.detail]),
+                                      detail=layers, foam_texture=texture)

@@ -494,7 +494,8 @@ class WaveField:
     def from_spectrum(cls, omega_spectrum: Callable, spreading: Callable, *, size_m, resolution,
                       seed, depth_m: float = np.inf, dtype=np.float64,
                       loop_period_s: float | None = None,
-                      shortest_wavelength_m: float | None = None) -> "WaveField":
+                      shortest_wavelength_m: float | None = None,
+                      band_rad_m: tuple[float, float] | None = None) -> "WaveField":
         r"""A seeded random surface from a directional spectrum (after Tessendorf [3]_).
 
         Parameters
@@ -523,6 +524,12 @@ class WaveField:
         shortest_wavelength_m : float, optional
             For ``resolution="auto"``; also the cut-off of the reference
             mean-square slope (default: the grid's largest wave number). [m]
+        band_rad_m : (float, float), optional
+            Keep only the wave numbers ``k_lo <= |k| < k_hi`` (one cascade of a
+            multi-scale surface, :mod:`marineopt.waves.cascades`); the amplitudes
+            drawn for the other cells are discarded, so a band of a seed's field is
+            exactly that field with the rest of its spectrum removed; the reference
+            mean-square slope is then cut at ``k_hi``. [rad m^-1]
 
         Returns
         -------
@@ -582,7 +589,12 @@ class WaveField:
                 f"grid spacing {size / n:.3g} m does not resolve the shortest wavelength "
                 f"{shortest_wavelength_m:g} m (needs N >= {2 * size / shortest_wavelength_m:.0f})",
                 GridResolutionWarning, stacklevel=2)
-        phi, _, _, _ = _phi_grid(omega_spectrum, spreading, size, n, depth_m)
+        phi, _, _, k_grid = _phi_grid(omega_spectrum, spreading, size, n, depth_m)
+        if band_rad_m is not None:
+            k_lo, k_hi = (float(v) for v in band_rad_m)
+            if not (0.0 <= k_lo < k_hi):
+                raise ValueError(f"band_rad_m must be 0 <= k_lo < k_hi (got {band_rad_m!r})")
+            phi = np.where((k_grid >= k_lo) & (k_grid < k_hi), phi, 0.0)
         dk = 2.0 * np.pi / size
         rng = np.random.default_rng(seed)
         xi = rng.standard_normal((2, n, n))
@@ -597,6 +609,8 @@ class WaveField:
         field._set_expectations(power, kx_half[None, :], k1[:, None])
         k_cut = (2.0 * np.pi / shortest_wavelength_m if shortest_wavelength_m
                  else np.sqrt(2.0) * np.pi * n / size)
+        if band_rad_m is not None:
+            k_cut = min(k_cut, float(band_rad_m[1]))
         field.m0_spectrum_m2, field.mss_spectrum = _continuous_moments(
             omega_spectrum, omega_p, depth_m, k_cut)
         field.mss_reference_k = float(k_cut)
@@ -732,6 +746,71 @@ class WaveField:
                 # dDx/dx <-> i kx (disp_x), dDy/dy <-> i ky (disp_y), dDx/dy <-> i ky (disp_x)
                 steps += [(5, 3, self._ikx), (6, 4, self._iky), (7, 3, self._iky)]
         return steps
+
+    def breaking_indicator(self, time_s: float, choppiness: float, *,
+                           k_max_rad_m: float = math.inf,
+                           workers: int | None = -1) -> np.ndarray:
+        r"""Where the surface breaks at time t, with the fewest transforms (``(N, N)``).
+
+        Minus the Jacobian of the choppy map (three inverse FFTs: ``D_{x,x}``,
+        ``D_{y,y}``, ``D_{x,y}`` from ``-lambda k_i k_j / k h``), as
+        :func:`foam_indicator` of :meth:`sample` gives it, or the slope magnitude
+        without choppiness (two FFTs), of the waves with ``|k| <= k_max_rad_m``
+        (default all). On the undisplaced grid. [unitless]
+        """
+        n = self.resolution
+        if self.is_flat:
+            return np.zeros((n, n), dtype=self.dtype)
+        ws = self._workspace(4)
+        buf = ws["buf"][:4]
+        kx, ky = self._kx, self._ky
+        keep = (np.hypot(kx, ky) <= k_max_rad_m) if math.isfinite(k_max_rad_m) else 1.0
+        if choppiness > 0:
+            lam = self._scaled("_inv_k", choppiness) * keep
+            steps = [(1, 0, -(kx * kx) * lam), (2, 0, -(ky * ky) * lam),
+                     (3, 0, -(kx * ky) * lam)]
+            self._fill(time_s, buf, ws, steps)
+            dxx, dyy, dxy = _irfft2(buf[1:4], n, workers)
+            return -((1.0 + dxx) * (1.0 + dyy) - dxy * dxy)
+        self._fill(time_s, buf, ws, [(1, 0, self._ikx * keep), (2, 0, self._iky * keep)])
+        sx, sy = _irfft2(buf[1:3], n, workers)
+        return np.hypot(sx, sy)
+
+    def stokes_drift_m_s(self) -> tuple[float, float]:
+        r"""Surface Stokes drift of the field's waves, (east, north). [m s^-1]
+
+        Linear theory: a wave of amplitude a carries the surface water along its
+        direction at :math:`\omega k a^2 \cosh(2kd) / (2 \sinh^2 kd)` (deep water:
+        :math:`\omega k a^2`; Kenyon 1969 for a spectrum). The wave travelling along
+        k has amplitude :math:`2 |h_0(k)|`, so the drift is
+        :math:`\sum_k 4 \omega |h_0(k)|^2 \mathbf{k}\,F(kd)` over the drawn amplitudes.
+        """
+        if self.is_flat:
+            return 0.0, 0.0
+        n2 = float(self.resolution) ** 2
+        p = self._p.astype(np.complex128) / n2
+        q = self._q.astype(np.complex128) / n2
+        a2 = np.abs(0.5 * (p + 1j * q)) ** 2   # |h0(k)|^2
+        b2 = np.abs(0.5 * (p - 1j * q)) ** 2   # |h0(-k)|^2
+        kx = np.broadcast_to(self._kx.astype(float), a2.shape)
+        ky = np.broadcast_to(self._ky.astype(float), a2.shape)
+        k = np.hypot(kx, ky)
+        w = np.ones(a2.shape[1])
+        w[0] = 0.5  # the kx = 0 column holds k and -k both
+        with np.errstate(all="ignore"):
+            if math.isfinite(self.depth_m):
+                kd = np.minimum(k * self.depth_m, 20.0)
+                depth_f = np.where(kd > 0, np.cosh(2 * kd) / (2 * np.sinh(kd) ** 2), 0.0)
+            else:
+                depth_f = 1.0
+            c = 4.0 * self._omega.astype(float) * (a2 - b2) * depth_f * w[None, :]
+            # water far shallower than any wavelength: the linear drift has no meaning
+            # (it diverges as 1 / (kd)^2); such components carry none
+            c = np.where(np.isfinite(c), c, 0.0)
+            ux, uy = float(np.sum(c * kx)), float(np.sum(c * ky))
+        if not (math.isfinite(ux) and math.isfinite(uy)):
+            return 0.0, 0.0
+        return ux, uy
 
     def spectra(self, time_s: float = 0.0) -> np.ndarray:
         """Half-grid Fourier amplitudes ``h(k, t)`` (rfft layout, ``(N, N/2 + 1)``)."""
