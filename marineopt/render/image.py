@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from marineopt._io import atomic_path
+from marineopt._io import write_bytes_atomic
 
-__all__ = ["FORMATS", "png16_bytes", "write_image", "output_format"]
+__all__ = ["FORMATS", "image_bytes", "png16_bytes", "write_image", "output_format"]
 
 #: Output formats: name -> description.
 FORMATS = {
@@ -62,9 +62,39 @@ def output_format(path: str | Path, bit_depth: int = 8) -> str:
     return "png" if bit_depth == 8 else "png16"
 
 
+def image_bytes(fmt: str, *, xyz: np.ndarray, srgb: np.ndarray | None = None) -> bytes:
+    """The bytes of an image file of format ``fmt`` (:func:`output_format`): what
+    :func:`write_image` writes (a Dask worker returns them to the client, which writes).
+
+    ``xyz`` absolute linear XYZ [cd m^-2] (``npy``: float32); ``srgb`` encoded sRGB in
+    [0, 1] (required for PNG).
+    """
+    import io
+
+    from marineopt.spectral import quantize
+
+    if fmt == "npy":
+        buf = io.BytesIO()
+        np.save(buf, np.asarray(xyz, dtype=np.float32), allow_pickle=False)
+        return buf.getvalue()
+    if srgb is None:
+        raise ValueError("srgb is required for PNG output")
+    bits = 16 if fmt == "png16" else 8
+    q = np.empty(np.shape(srgb), dtype=np.uint16 if bits == 16 else np.uint8)
+    for r0 in range(0, q.shape[0], 128):  # in bands: bounded float64 temporaries
+        q[r0:r0 + 128] = quantize(srgb[r0:r0 + 128], bits=bits)
+    if fmt == "png16":
+        return png16_bytes(q)
+    from PIL import Image  # matplotlib's image backend
+
+    buf = io.BytesIO()
+    Image.fromarray(q, "RGB").save(buf, format="PNG", optimize=False)
+    return buf.getvalue()
+
+
 def write_image(path: str | Path, *, xyz: np.ndarray, srgb: np.ndarray | None = None,
-                bit_depth: int = 8, overwrite: bool = False) -> Path:
-    """Write a rendered frame atomically.
+                bit_depth: int = 8, overwrite: bool = False, parents: bool = False) -> Path:
+    """Write a rendered frame atomically (:func:`image_bytes`).
 
     Parameters
     ----------
@@ -76,29 +106,13 @@ def write_image(path: str | Path, *, xyz: np.ndarray, srgb: np.ndarray | None = 
         Encoded sRGB in [0, 1] (required for PNG).
     bit_depth : {8, 16}
     overwrite : bool
+    parents : bool
+        Create the directory (a sequence's).
 
     Returns
     -------
     Path
     """
-    from marineopt.spectral import quantize
-
-    fmt = output_format(path, bit_depth)
-    if fmt != "npy":
-        if srgb is None:
-            raise ValueError("srgb is required for PNG output")
-        bits = 16 if fmt == "png16" else 8
-        q = np.empty(np.shape(srgb), dtype=np.uint16 if bits == 16 else np.uint8)
-        for r0 in range(0, q.shape[0], 128):  # in bands: bounded float64 temporaries
-            q[r0:r0 + 128] = quantize(srgb[r0:r0 + 128], bits=bits)
-    with atomic_path(path, overwrite=overwrite) as tmp:
-        if fmt == "npy":
-            with open(tmp, "wb") as fh:
-                np.save(fh, np.asarray(xyz, dtype=np.float32), allow_pickle=False)
-        elif fmt == "png16":
-            tmp.write_bytes(png16_bytes(q))
-        else:
-            from PIL import Image  # matplotlib's image backend
-
-            Image.fromarray(q, "RGB").save(tmp, format="PNG", optimize=False)
+    data = image_bytes(output_format(path, bit_depth), xyz=xyz, srgb=srgb)
+    write_bytes_atomic(path, data, overwrite=overwrite, parents=parents)
     return Path(path)

@@ -21,6 +21,7 @@ back only each tile's float32 XYZ rows.
 
 from __future__ import annotations
 
+import functools
 import multiprocessing
 import os
 import threading
@@ -38,8 +39,9 @@ from marineopt.render.shade import build_lighting
 from marineopt.render.trace import (add_trace_stats, pixel_means, pixel_sample_directions,
                                     trace_rays, trace_stats, traced_surface)
 
-__all__ = ["RENDER_WORKERS", "TILE_RAYS", "RenderResult", "display_srgb", "primary_ray_groups",
-           "render_scene", "tile_directions", "tile_pool", "tile_rows"]
+__all__ = ["RENDER_WORKERS", "TILE_RAYS", "PreparedFrame", "RenderResult", "display_srgb",
+           "prepare_frame", "primary_ray_groups", "render_scene", "render_tile",
+           "tile_directions", "tile_pool", "tile_rows"]
 
 #: Rays per tile: one intersection batch (larger batches spend less of the
 #: marcher's time in NumPy's per-call overhead; 2^16 measured fastest on 2 cores).
@@ -159,21 +161,30 @@ class RenderResult:
     stats: dict[str, Any] = field(default_factory=dict)
 
 
-def render_scene(scene, *, plan: RenderPlan | None = None,
-                 progress: Callable[[int], None] | None = None) -> RenderResult:
-    """Render ``scene`` to absolute XYZ.
+@dataclass
+class PreparedFrame:
+    """What every tile of one frame shares, built once per frame by :func:`prepare_frame`.
 
-    Parameters
-    ----------
-    scene : marineopt.render.scene.Scene
-    plan : RenderPlan, optional
-        Default :func:`~marineopt.render.plan.plan_scene`.
-    progress : callable, optional
-        Called with the number of rows finished after each tile.
+    The scene, its plan, the lighting (sky and IOP tables), the traced FFT surface and
+    the camera. The render's forked workers inherit it; a Dask cluster receives it once
+    per worker (scattered, :mod:`marineopt.distributed`), never rebuilt per tile.
+    """
 
-    Returns
-    -------
-    RenderResult
+    scene: Any
+    plan: RenderPlan
+    lighting: Any
+    psurf: Any
+    cam: Any
+    effects: dict[str, bool]
+    group: int
+    chord: float
+    seconds_setup: float = 0.0
+
+
+def prepare_frame(scene, plan: RenderPlan | None = None) -> PreparedFrame:
+    """Plan (unless given), lighting, surface and camera of ``scene``: the tiles' shared inputs.
+
+    Raises ValueError for a camera at or below the highest wave crest.
     """
     from marineopt.spectral import wavelength_grid
 
@@ -191,42 +202,83 @@ def render_scene(scene, *, plan: RenderPlan | None = None,
         raise ValueError(f"{field} {cam.position[2]:g}: at or below the highest wave crest, "
                          f"allowed above {psurf.h_max:.3g} m (an underwater or in-wave camera "
                          "is not supported yet)")
-    t_setup = time.perf_counter() - t0
-    w, h = cam.width, cam.height
-    spp = plan.spp
-    effects = {k: plan.enabled(k) for k in plan.effects}
-    xyz = np.zeros((h, w, 3), dtype=np.float32)
-    pix = cam.pixel_angle_rad
-    group, chord = primary_ray_groups(cam, spp)
+    group, chord = primary_ray_groups(cam, plan.spp)
+    return PreparedFrame(scene, plan, lighting, psurf, cam,
+                         {k: plan.enabled(k) for k in plan.effects}, group, chord,
+                         time.perf_counter() - t0)
+
+
+def render_tile(frame: PreparedFrame, item: tuple[int, int, int]):
+    """One tile ``(tile, first row, end row)`` of ``frame``: ``(r0, r1, xyz rows, stats)``.
+
+    A pure function of the frame and the tile: the jitter of tile k is seeded by
+    ``(seed, k)``, so the rows do not depend on the worker or the order of the tiles.
+    """
+    tile, r0, r1 = item
+    cam, spp = frame.cam, frame.plan.spp
+    d = tile_directions(cam, frame.scene.surface.seed, spp, tile, r0, r1)
+    tstats = trace_stats()
+    tile_xyz = pixel_means(trace_rays(frame.scene, frame.plan, frame.effects, frame.lighting,
+                                      frame.psurf, cam.position, d, cam.pixel_angle_rad, tstats,
+                                      group=frame.group, group_chord=frame.chord), spp)
+    return r0, r1, tile_xyz.reshape(r1 - r0, cam.width, 3).astype(np.float32), tstats
+
+
+def render_scene(scene, *, plan: RenderPlan | None = None,
+                 progress: Callable[[int], None] | None = None, workers: int | None = None,
+                 tiles_on: Callable[[PreparedFrame, list], Any] | None = None) -> RenderResult:
+    """Render ``scene`` to absolute XYZ.
+
+    Parameters
+    ----------
+    scene : marineopt.render.scene.Scene
+    plan : RenderPlan, optional
+        Default :func:`~marineopt.render.plan.plan_scene`.
+    progress : callable, optional
+        Called with the number of rows finished after each tile.
+    workers : int, optional
+        Tile workers on this machine (default :data:`RENDER_WORKERS`; 1 renders inline,
+        as a task on a Dask worker does).
+    tiles_on : callable, optional
+        ``tiles_on(frame, tiles)`` yields :func:`render_tile`'s results in any order
+        (e.g. tiles as tasks on a Dask cluster, :func:`marineopt.distributed.tiles_on`);
+        default: the local tile pool.
+
+    Returns
+    -------
+    RenderResult
+    """
+    t0 = time.perf_counter()
+    frame = prepare_frame(scene, plan)
+    plan, cam = frame.plan, frame.cam
+    xyz = np.zeros((cam.height, cam.width, 3), dtype=np.float32)
     stats = trace_stats()
-
-    def one_tile(item):
-        tile, r0, r1 = item
-        d = tile_directions(cam, scene.surface.seed, spp, tile, r0, r1)
-        tstats = trace_stats()
-        tile_xyz = pixel_means(trace_rays(scene, plan, effects, lighting, psurf, cam.position,
-                                          d, pix, tstats, group=group, group_chord=chord), spp)
-        return r0, r1, tile_xyz.reshape(r1 - r0, w, 3).astype(np.float32), tstats
-
-    # Tiles run on the render workers (tile_pool); each tile returns its own rows
-    # and statistics, and the jitter of tile k is seeded by (seed, k), so the
+    # Tiles run on the render workers (tile_pool) or the given mapper; each tile returns
+    # its own rows and statistics, and the jitter of tile k is seeded by (seed, k), so the
     # bytes do not depend on the number of workers or their timing.
     tiles = tile_rows(scene, plan)
-    pool = tile_pool(one_tile, len(tiles))
+    if tiles_on is not None:
+        results, pool, n_workers, kind = tiles_on(frame, tiles), None, None, "dask"
+    else:
+        pool = tile_pool(functools.partial(render_tile, frame), len(tiles), workers=workers)
+        results = pool.map(tiles)
+        n_workers = max(1, min(RENDER_WORKERS if workers is None else workers, len(tiles)))
+        kind = pool.kind
     try:
-        for r0, r1, tile_xyz, tstats in pool.map(tiles):
+        for r0, r1, tile_xyz, tstats in results:
             xyz[r0:r1] = tile_xyz
             add_trace_stats(stats, tstats)
             if progress is not None:
                 progress(r1 - r0)
     finally:
-        pool.close()
-    stats["workers"] = max(1, min(RENDER_WORKERS, len(tiles)))
-    stats["worker_kind"] = pool.kind
+        if pool is not None:
+            pool.close()
+    stats["workers"] = n_workers
+    stats["worker_kind"] = kind
     stats["seconds_total"] = time.perf_counter() - t0
-    stats["seconds_setup"] = t_setup
-    stats["surface_max_slope"] = psurf.max_slope
-    stats["surface_height_range_m"] = (psurf.h_min, psurf.h_max)
+    stats["seconds_setup"] = frame.seconds_setup
+    stats["surface_max_slope"] = frame.psurf.max_slope
+    stats["surface_height_range_m"] = (frame.psurf.h_min, frame.psurf.h_max)
     return RenderResult(xyz, plan, stats)
 
 

@@ -1,0 +1,149 @@
+"""Long work on a Dask cluster (``dask.distributed``): frames, tiles, sweep points, checks.
+
+``--scheduler`` names where the long commands (``render --frames``, ``render`` of one
+frame, ``sweep``, ``validate``) run:
+
+``local`` (the default)
+    This machine, exactly as without a cluster: a frame's tiles on worker processes
+    on this machine's cores (:func:`marineopt.render.renderer.tile_pool`), frames,
+    sweep points and checks one after another. Dask is not imported (it is an optional
+    extra, and starting a cluster costs seconds that a frame on one machine does not
+    earn back: ``benchmarks/RESULTS.md``, section ``distributed``).
+``tcp://HOST:PORT``
+    An existing Dask scheduler (``dask scheduler``, with ``dask worker`` processes on
+    any machines that reach it; README). Work is split into pure, seeded tasks (a
+    frame, a tile, a sweep point, a check) whose result does not depend on where or in
+    which order they ran; the client alone writes files, atomically. A worker that dies
+    mid-task costs a retry: its tasks (and results it held) are recomputed elsewhere by
+    the scheduler, up to ``distributed.scheduler.allowed-failures`` times.
+
+Needs the optional extra ``distributed`` (``pip install -e '.[distributed]'``); nothing
+here imports Dask before a cluster is asked for.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import re
+from typing import Any, Callable, Iterable, Iterator
+
+__all__ = ["LOCAL", "CONNECT_TIMEOUT_S", "SchedulerError", "TaskFailed", "check_scheduler", "cluster_client",
+           "map_unordered", "tiles_on"]
+
+#: The default scheduler: this machine's cores, without Dask.
+LOCAL = "local"
+
+#: How long to try to reach a scheduler before giving up. [s]
+CONNECT_TIMEOUT_S = 10.0
+
+_ADDRESS = re.compile(r"^tcp://(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9.-]+):(?P<port>\d{1,5})$")
+
+
+class SchedulerError(ConnectionError):
+    """The scheduler cannot be reached (or Dask is not installed): one line for the user."""
+
+
+class TaskFailed(Exception):
+    """Task ``index`` of :func:`map_unordered` raised ``error`` (the remaining tasks are
+    cancelled)."""
+
+    def __init__(self, index: int, error: BaseException):
+        super().__init__(f"task {index}: {error}")
+        self.index = index
+        self.error = error
+
+
+def check_scheduler(text: str) -> str:
+    """``"local"`` or a ``tcp://HOST:PORT`` address, else ValueError saying what is allowed."""
+    value = str(text).strip()
+    if value.lower() == LOCAL:
+        return LOCAL
+    m = _ADDRESS.match(value)
+    if not m or not 0 < int(m.group("port")) < 65536:
+        raise ValueError(f"{text!r} is not a scheduler; allowed: local, or an address such "
+                         "as tcp://127.0.0.1:8786 (port in [1, 65535])")
+    return value
+
+
+@contextlib.contextmanager
+def cluster_client(address: str, *, timeout_s: float | None = None) -> Iterator[Any]:
+    """A :class:`distributed.Client` connected to ``address`` (``tcp://HOST:PORT``).
+
+    Raises :class:`SchedulerError` (one line) when Dask is not installed or the
+    scheduler cannot be reached within ``timeout_s`` (default :data:`CONNECT_TIMEOUT_S`).
+    """
+    try:
+        from distributed import Client
+    except ImportError:
+        raise SchedulerError(
+            f"--scheduler {address} needs Dask: pip install -e '.[distributed]' "
+            "(the optional extra 'distributed')") from None
+    timeout = CONNECT_TIMEOUT_S if timeout_s is None else timeout_s
+    try:
+        client = Client(address, timeout=f"{timeout}s", set_as_default=False)
+    except (OSError, TimeoutError) as exc:
+        why = str(exc).splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise SchedulerError(f"scheduler {address} cannot be reached within {timeout:g} s "
+                             f"({why})") from None
+    try:
+        yield client
+    finally:
+        client.close()
+
+
+def map_unordered(client, fn: Callable, items: Iterable, *, key: str,
+                  shared: dict[str, Any] | None = None,
+                  broadcast: dict[str, Any] | None = None) -> Iterator[tuple[int, Any]]:
+    """Run ``fn(item, **shared, **broadcast)`` for every item as one task each; yield
+    ``(index, result)`` as tasks finish.
+
+    ``shared`` values (small: a scene) travel inside each task; ``broadcast`` values
+    (large: a prepared frame's surface and tables) are scattered once to every worker
+    and passed by reference (a worker that joins later fetches them from a peer). Task keys are ``{key}-{index}``, so a task lost with a worker is
+    recomputed under the same key. On an error or when the consumer stops (an interrupted
+    client), the tasks not yet finished are cancelled.
+    """
+    from distributed import as_completed
+
+    items = list(items)
+    scattered = {name: client.scatter([value], broadcast=True, hash=False)[0]
+                 for name, value in (broadcast or {}).items()}
+    futures = [client.submit(fn, item, **(shared or {}), **scattered, key=f"{key}-{i}",
+                             pure=False)
+               for i, item in enumerate(items)]
+    index = {f.key: i for i, f in enumerate(futures)}
+    try:
+        for fut in as_completed(futures):
+            try:
+                result = fut.result()
+            except Exception as exc:  # noqa: BLE001 - the task's own error, passed on
+                raise TaskFailed(index[fut.key], exc) from exc
+            yield index[fut.key], result
+            fut.release()
+    finally:
+        client.cancel([f for f in futures if not f.done()])
+        for value in scattered.values():
+            value.release()
+
+
+def _tile_task(item, frame):
+    from marineopt.render.renderer import render_tile
+
+    return render_tile(frame, item)
+
+
+def tiles_on(client) -> Callable:
+    """The ``tiles_on`` of :func:`marineopt.render.renderer.render_scene` for a cluster.
+
+    The prepared frame (FFT surface, sky and IOP tables, camera) is scattered once to
+    every worker; each tile is then a task that sends back its float32 XYZ rows.
+    """
+    import uuid
+
+    def run(frame, tiles):
+        key = f"marineopt-tile-{uuid.uuid4().hex[:8]}"
+        for _, result in map_unordered(client, _tile_task, tiles, key=key,
+                                       broadcast={"frame": frame}):
+            yield result
+
+    return run
