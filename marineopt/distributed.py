@@ -76,14 +76,14 @@ def cluster_client(address: str, *, timeout_s: float | None = None) -> Iterator[
         from distributed import Client
     except ImportError:
         raise SchedulerError(
-            f"--scheduler {address} needs Dask: pip install -e '.[distributed]' "
+            f"{address}: needs Dask: pip install -e '.[distributed]' "
             "(the optional extra 'distributed')") from None
     timeout = CONNECT_TIMEOUT_S if timeout_s is None else timeout_s
     try:
         client = Client(address, timeout=f"{timeout}s", set_as_default=False)
     except (OSError, TimeoutError) as exc:
         why = str(exc).splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise SchedulerError(f"scheduler {address} cannot be reached within {timeout:g} s "
+        raise SchedulerError(f"{address}: the scheduler cannot be reached within {timeout:g} s "
                              f"({why})") from None
     try:
         yield client

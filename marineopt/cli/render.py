@@ -16,7 +16,11 @@ from marineopt.cli._common import (
     progress_enabled,
     resolution_warnings_to_stderr,
 )
+from marineopt.cli._scheduler import FrameSpec, scheduler_option
 from marineopt.cli.sky import _KEY_MAX, _KEY_MIN, tonemap_names
+
+#: Frame rates a video may have [frames/s] (a bound on what players show, not physics).
+_FPS_RANGE = (0.1, 1000.0)
 
 
 def _load(scene_path, preset_name):
@@ -34,7 +38,9 @@ def _load(scene_path, preset_name):
 @click.option("--preset", "preset_name", type=NameChoice(preset_names),
               help="Built-in scene (see `marineopt presets`); default: ocean.")
 @click.option("--out", "out", default="render.png", show_default=True, type=click.Path(dir_okay=False),
-              help="Output image: .png (8-bit sRGB; 16-bit with --bit-depth 16) or .npy (linear XYZ).")
+              help="Output image: .png (8-bit sRGB; 16-bit with --bit-depth 16) or .npy (linear "
+                   "XYZ); with --frames a pattern (frames/ocean_%04d.png) or a video (.mp4, "
+                   ".mkv, .mov, .webm).")
 @click.option("--width", type=click.IntRange(1, 16384), help="Image width [pixels].")
 @click.option("--height", type=click.IntRange(1, 16384), help="Image height [pixels].")
 @click.option("--quality", type=click.Choice(["draft", "balanced", "reference"]),
@@ -55,6 +61,15 @@ def _load(scene_path, preset_name):
               help="Time of the surface [s], in [0, 1e6]; overrides the scene's surface.time_s.")
 @click.option("--seed", type=click.IntRange(0, 2**32 - 1), default=None,
               help="Seed of the wave amplitudes; overrides the scene's surface.seed.")
+@click.option("--frames", type=FrameSpec(), default=None,
+              help="Render a sequence at these surface times [s]: START:STOP:STEP, both ends "
+                   "included, into --out (numbered from 0; its directory is created). Frames "
+                   "already written are skipped (--overwrite renders them again).")
+@click.option("--fps", type=float, default=None,
+              callback=finite_float("--fps", min_value=_FPS_RANGE[0], max_value=_FPS_RANGE[1]),
+              help=f"Frame rate of a video --out [frames/s], in [{_FPS_RANGE[0]:g}, "
+                   f"{_FPS_RANGE[1]:g}]; default 1/STEP (scene time plays in real time).")
+@scheduler_option
 @click.option("--explain", is_flag=True, help="Print the effect plan and exit without rendering.")
 @click.option("--json", "as_json", is_flag=True, help="One JSON document on stdout.")
 @click.option("--dump-scene", is_flag=True, help="Print the full scene as TOML and exit.")
@@ -63,10 +78,13 @@ def _load(scene_path, preset_name):
 @library_errors
 @resolution_warnings_to_stderr()
 def render(scene_file, preset_name, out, width, height, quality, spp, bit_depth, ev100, key,
-           tonemap_method, time_s, seed, explain, as_json, dump_scene, overwrite, quiet):
+           tonemap_method, time_s, seed, frames, fps, scheduler, explain, as_json, dump_scene,
+           overwrite, quiet):
     """Render SCENE_FILE (TOML) or a --preset to an image; no argument renders the ocean preset.
 
-    Prints where it wrote the image.
+    Prints where it wrote the image. With --frames, a sequence of frames (numbered
+    files or a video); with --scheduler tcp://HOST:PORT, the frames (or one frame's
+    tiles) run as tasks on a Dask cluster and this process writes the files.
     """
     from marineopt._io import check_writable
     from marineopt.render.scene import scene_to_toml
@@ -83,6 +101,10 @@ def render(scene_file, preset_name, out, width, height, quality, spp, bit_depth,
         scene = scene.replace(surface=surface_changes)
     if ev100 is not None and key is not None:
         raise click.UsageError("give at most one of --ev100 and --key")
+    if frames is not None and time_s is not None:
+        raise click.UsageError("give --time or --frames, not both")
+    if fps is not None and frames is None:
+        raise click.UsageError("--fps needs --frames and a video --out")
     if dump_scene:
         click.echo(scene_to_toml(scene), nl=False)
         return
@@ -98,6 +120,14 @@ def render(scene_file, preset_name, out, width, height, quality, spp, bit_depth,
             click.echo(format_table(["effect", "state", "decided", "estimate", "reason"],
                                     plan.rows()))
         return
+    if frames is not None:
+        from marineopt.cli.sequence import render_frames
+
+        render_frames(scene, frames, out=out, fps=fps, bit_depth=int(bit_depth), ev100=ev100,
+                      key=key, tonemap_method=tonemap_method, scheduler=scheduler,
+                      overwrite=overwrite, quiet=quiet, as_json=as_json)
+        return
+    from marineopt.cli._scheduler import scheduler_client
     from marineopt.render.image import output_format, write_image
     from marineopt.render.renderer import display_srgb, render_scene
 
@@ -109,7 +139,14 @@ def render(scene_file, preset_name, out, width, height, quality, spp, bit_depth,
 
         bar = tqdm(total=scene.render.height, unit="row", desc="render", file=click.get_text_stream("stderr"))
     try:
-        result = render_scene(scene, plan=plan, progress=bar.update if bar else None)
+        with scheduler_client(scheduler) as client:
+            tiles_on = None
+            if client is not None:
+                from marineopt.distributed import tiles_on as cluster_tiles
+
+                tiles_on = cluster_tiles(client)
+            result = render_scene(scene, plan=plan, progress=bar.update if bar else None,
+                                  tiles_on=tiles_on)
     finally:
         if bar is not None:
             bar.close()
