@@ -108,6 +108,13 @@ def render(scene_file, preset_name, out, width, height, quality, spp, bit_depth,
     if dump_scene:
         click.echo(scene_to_toml(scene), nl=False)
         return
+    if frames is not None and not explain:  # each frame is planned at its own time
+        from marineopt.cli.sequence import render_frames
+
+        render_frames(scene, frames, out=out, fps=fps, bit_depth=int(bit_depth), ev100=ev100,
+                      key=key, tonemap_method=tonemap_method, scheduler=scheduler,
+                      overwrite=overwrite, quiet=quiet, as_json=as_json)
+        return
     from marineopt.render.plan import plan_scene
 
     plan = plan_scene(scene)
@@ -119,13 +126,6 @@ def render(scene_file, preset_name, out, width, height, quality, spp, bit_depth,
             click.echo(plan.summary())
             click.echo(format_table(["effect", "state", "decided", "estimate", "reason"],
                                     plan.rows()))
-        return
-    if frames is not None:
-        from marineopt.cli.sequence import render_frames
-
-        render_frames(scene, frames, out=out, fps=fps, bit_depth=int(bit_depth), ev100=ev100,
-                      key=key, tonemap_method=tonemap_method, scheduler=scheduler,
-                      overwrite=overwrite, quiet=quiet, as_json=as_json)
         return
     from marineopt.cli._scheduler import scheduler_client
     from marineopt.render.image import output_format, write_image

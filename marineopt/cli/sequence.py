@@ -30,6 +30,10 @@ def render_frames(scene, times, *, out: str, fps: float | None, bit_depth: int,
         except ImportError:
             raise OneLineError(f"--out {out}: a video needs imageio-ffmpeg: pip install -e "
                                "'.[video]' (the optional extra 'video')") from None
+        w, h = scene.render.width, scene.render.height
+        if w % 2 or h % 2:
+            raise click.UsageError(f"--out {out}: a video (yuv420p, what players read) needs an "
+                                   f"even width and height; got {w}x{h}")
         check_writable(out, overwrite=overwrite, parents=True)
         fmt, pattern = "png", video_frame_dir(out) / "frame_%06d.png"
     else:

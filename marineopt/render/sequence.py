@@ -202,8 +202,8 @@ def write_video(frame_files: list[Path], out: str | Path, *, fps: float,
         raise ImportError(f"{out}: writing a video needs imageio-ffmpeg: pip install -e "
                           "'.[video]' (the optional extra 'video')") from None
     out = Path(out)
-    first = Image.open(frame_files[0])
-    w, h = first.size
+    with Image.open(frame_files[0]) as first:
+        w, h = first.size
     codec = "libvpx-vp9" if out.suffix.lower() == ".webm" else "libx264"
     with atomic_path(out, overwrite=overwrite, parents=True) as tmp:
         writer = imageio_ffmpeg.write_frames(
