@@ -113,7 +113,7 @@ def map_unordered(client, fn: Callable, items: Iterable, *, key: str,
                for i, item in enumerate(items)]
     index = {f.key: i for i, f in enumerate(futures)}
     try:
-        for fut in as_completed(futures):
+        for fut in as_completed(futures, loop=client.loop):
             try:
                 result = fut.result()
             except Exception as exc:  # noqa: BLE001 - the task's own error, passed on

@@ -1,0 +1,123 @@
+"""Long work on a Dask cluster: one LocalCluster (loopback, 2 worker processes) per module.
+
+Sequences, one frame's tiles, sweeps and validation checks run as tasks must give the
+serial run's bytes; a worker killed mid-run costs a retry and nothing else; an unreachable
+scheduler and a failing task are one clean error line. Needs the optional extra
+``distributed`` (``make test`` installs it).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import socket
+
+import pytest
+from click.testing import CliRunner
+
+from distributed import Client, LocalCluster  # the extra 'distributed': fail if broken
+from marineopt.cli.main import main
+from marineopt.render.scene import preset
+from marineopt.render.sequence import FrameOutput, frame_paths, frame_times, render_sequence
+
+SMALL = ["--preset", "ocean", "--width", "48", "--height", "27", "--quality", "draft", "--quiet"]
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as lc, Client(lc, set_as_default=False) as client:
+        yield lc, client
+
+
+def _render(*args):
+    return CliRunner().invoke(main, ["render", *SMALL, *args])
+
+
+def test_sequence_on_the_cluster_equals_serial(cluster, tmp_path, monkeypatch):
+    lc, _ = cluster
+    monkeypatch.chdir(tmp_path)
+    assert _render("--frames", "0:1.5:0.5", "--out", "serial/f_%04d.png").exit_code == 0
+    res = _render("--frames", "0:1.5:0.5", "--out", "dask/f_%04d.png",
+                  "--scheduler", lc.scheduler_address, "--json")
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["frames_written"] == 4
+    serial = sorted((tmp_path / "serial").iterdir())
+    dask = sorted((tmp_path / "dask").iterdir())
+    assert [p.name for p in dask] == [p.name for p in serial]
+    assert [p.read_bytes() for p in dask] == [p.read_bytes() for p in serial]
+
+
+def test_one_frame_as_tile_tasks_equals_serial(cluster, tmp_path, monkeypatch):
+    import marineopt.render.renderer as rr
+
+    lc, _ = cluster
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(rr, "TILE_RAYS", 48 * 4)  # 7 tiles of 4 rows (the client cuts them)
+    assert _render("--out", "serial.png").exit_code == 0
+    res = _render("--out", "dask.png", "--scheduler", lc.scheduler_address)
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "dask.png").read_bytes() == (tmp_path / "serial.png").read_bytes()
+
+
+def test_failing_task_names_scene_and_frame(cluster, tmp_path, monkeypatch):
+    lc, _ = cluster
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "low.toml").write_text(
+        '[wind]\nspeed_m_s = 20.0\n[camera]\nheight_m = 0.05\n'
+        '[render]\nwidth = 16\nheight = 10\nquality = "draft"\n')
+    res = CliRunner().invoke(main, ["render", "low.toml", "--frames", "0:1:0.5", "--out",
+                                    "f/f_%04d.png", "--quiet", "--scheduler",
+                                    lc.scheduler_address])
+    assert res.exit_code == 2, res.output
+    errors = [ln for ln in res.output.splitlines() if ln.startswith("Error:")]
+    assert len(errors) == 1 and "Traceback" not in res.output
+    assert "scene low, frame " in errors[0] and "camera.height_m 0.05" in errors[0]
+    assert not (tmp_path / "f").exists() or not list((tmp_path / "f").iterdir())
+
+
+def test_unreachable_scheduler_is_one_line(tmp_path, monkeypatch):
+    import marineopt.distributed as md
+
+    monkeypatch.setattr(md, "CONNECT_TIMEOUT_S", 1.0)
+    monkeypatch.chdir(tmp_path)
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    res = _render("--frames", "0:1:0.5", "--out", "f_%04d.png", "--scheduler",
+                  f"tcp://127.0.0.1:{port}")
+    assert res.exit_code == 2
+    assert res.output.strip().splitlines() == [res.output.strip()]
+    assert res.output.startswith(f"Error: --scheduler tcp://127.0.0.1:{port}: the scheduler "
+                                 "cannot be reached")
+    assert not list(tmp_path.iterdir())
+
+
+def test_killed_worker_costs_only_a_retry(cluster, tmp_path):
+    """SIGKILL a worker while it renders a frame: every frame is still written once,
+    complete, and identical to the serial run; no temporary file is left."""
+    lc, client = cluster
+    scene = preset("ocean").replace(render={"width": 96, "height": 54, "quality": "draft"})
+    times = frame_times(0.0, 3.5, 0.5)
+    ref = frame_paths(tmp_path / "ref" / "f_%04d.png", len(times))
+    render_sequence(scene, times, ref, FrameOutput())
+    pids = client.run(os.getpid)  # worker address -> process id
+    killed = []
+
+    def kill_a_busy_worker(rec):
+        if killed:
+            return
+        busy = [w for w, keys in client.processing().items() if keys and w in pids]
+        if busy:
+            os.kill(pids[busy[0]], signal.SIGKILL)
+            killed.append(busy[0])
+
+    paths = frame_paths(tmp_path / "run" / "f_%04d.png", len(times))
+    recs = render_sequence(scene, times, paths, FrameOutput(), client=client,
+                           on_frame=kill_a_busy_worker)
+    assert killed, "no worker was busy when the first frame came back"
+    assert [r.status for r in recs] == ["written"] * len(times)
+    assert sorted(p.name for p in (tmp_path / "run").iterdir()) == [p.name for p in paths]
+    assert [p.read_bytes() for p in paths] == [p.read_bytes() for p in ref]
+    client.wait_for_workers(2, timeout=60)  # the nanny restarts it for the next tests
