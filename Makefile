@@ -15,9 +15,17 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test,reference]'
 	touch $(STAMP)
 
+# The extras the tests exercise (Dask cluster, video, Parquet), re-installed when the
+# project metadata changes.
+TEST_STAMP := $(VENV)/.installed-test
+
+$(TEST_STAMP): $(STAMP) pyproject.toml
+	$(BIN)/python -m pip install --quiet -e '.[test,reference,distributed,video,sweep]'
+	touch $(TEST_STAMP)
+
 # Headless Chromium (Debian package) for tests/test_report_browser.py; installed only if
 # missing (needs root and the Debian mirror; without it those tests fail, they never skip).
-test: $(STAMP)
+test: $(TEST_STAMP)
 	command -v chromium >/dev/null || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium)
 	$(BIN)/python -m pytest -n 2 -q
 

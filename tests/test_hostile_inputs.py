@@ -29,6 +29,7 @@ from click.testing import CliRunner
 
 from marineopt.cli import _common
 from marineopt.cli._common import FloatList, Length
+from marineopt.cli._scheduler import FrameSpec, SchedulerAddress
 from marineopt.cli.main import COMMANDS, main
 from marineopt.cli.surface import ResolutionOrAuto, SizeOrAuto
 from marineopt.render import scene as scene_mod
@@ -55,6 +56,9 @@ VALUES_BY_TYPE: dict[type, tuple[str, ...]] = {
     SizeOrAuto: HOSTILE + EXTREME_FLOAT + BAD_LENGTHS,
     ResolutionOrAuto: HOSTILE + HUGE_INT,
     FloatList: HOSTILE + EXTREME_FLOAT + BAD_LISTS,
+    FrameSpec: HOSTILE + EXTREME_FLOAT + BAD_LISTS + ("0:1:0.3", "-1:1:1", "0:2e6:1"),
+    SchedulerAddress: HOSTILE + ("tcp://", "tcp://host", "tcp://host:0", "tcp://h:99999",
+                                 "udp://127.0.0.1:1"),
     # names, times, check names: the same text values (they must not crash either)
     click.types.StringParamType: HOSTILE,
 }
