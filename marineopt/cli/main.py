@@ -24,6 +24,7 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
     "sky": ("sky", "sky", "Render the Preetham sky to an image; zenith values."),
     "render": ("render", "render", "Render a scene or preset to an image."),
     "presets": ("render", "presets", "List the built-in scene presets."),
+    "sweep": ("sweep", "sweep", "Evaluate a scene over axes of scene fields: table, plots."),
     "validate": ("validate", "validate", "Check the physics against published tables; write a report."),
 }
 
