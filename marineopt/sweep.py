@@ -400,7 +400,8 @@ def _write_tables(rows, out: Path, numbers: list[str], sweep: Sweep) -> dict[str
         if df[k].map(lambda v: isinstance(v, list)).any():
             df[k] = df[k].map(lambda v: " ".join(f"{x:g}" for x in v) if isinstance(v, list)
                               else v)
-    write_text_atomic(out / "sweep.csv", df.to_csv(index=False, na_rep=""), overwrite=True,
+    write_text_atomic(out / "sweep.csv", df.to_csv(index=False, na_rep="",
+                                                   float_format=lambda v: repr(float(v))), overwrite=True,
                       parents=True)
     files["csv"] = str(out / "sweep.csv")
     try:

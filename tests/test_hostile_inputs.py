@@ -87,8 +87,11 @@ BASE: dict[str, list[str]] = {
     "render": ["small.toml", "--width", "8", "--height", "6", "--quality", "draft",
                "--out", "r.npy", "--overwrite", "--json", "--quiet"],
     "presets": ["--json"],
+    "sweep": ["sweep.toml", "--out", "sw", "--quiet", "--json"],
     "validate": ["--out", "report", "--quiet", "--json"],
 }
+#: The sweep of BASE["sweep"]: one point of the small scene.
+SMALL_SWEEP = 'base = "small.toml"\n[axes]\n"wind.speed_m_s" = [5.0]\n'
 #: Options that only act together with others get their own base.
 CONTEXT: dict[tuple[str, str], list[str]] = {
     ("spectrum", "hs_m"): ["--model", "jonswap-hs-tp", "--hs", "2", "--tp", "8", "--json"],
@@ -289,6 +292,7 @@ def _check(result, spellings: set[str], is_number: bool, non_finite: list[str],
 def test_hostile_option(command, option, value, tmp_path, monkeypatch, strict_json):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "small.toml").write_text(_scene_toml())
+    (tmp_path / "sweep.toml").write_text(SMALL_SWEEP)
     opt = next(p for p in _command(command).params if p.name == option)
     args = _with_option(CONTEXT.get((command, option), BASE[command]), opt, value)
     result = CliRunner().invoke(main, [command, *args])
