@@ -28,7 +28,7 @@ import re
 from typing import Any, Callable, Iterable, Iterator
 
 __all__ = ["LOCAL", "CONNECT_TIMEOUT_S", "SchedulerError", "TaskFailed", "check_scheduler", "cluster_client",
-           "map_unordered", "tiles_on"]
+           "checks_on", "map_unordered", "tiles_on"]
 
 #: The default scheduler: this machine's cores, without Dask.
 LOCAL = "local"
@@ -145,5 +145,42 @@ def tiles_on(client) -> Callable:
         for _, result in map_unordered(client, _tile_task, tiles, key=key,
                                        broadcast={"frame": frame}):
             yield result
+
+    return run
+
+
+def _check_task(name: str):
+    """One validation check on a worker: its result, and its figure's bytes (drawn in a
+    temporary directory there; the client writes the file)."""
+    import tempfile
+    from pathlib import Path
+
+    from marineopt.validation._registry import load_checks
+
+    with tempfile.TemporaryDirectory() as tmp:
+        res = load_checks()[name].run(tmp)
+        fig = (Path(res.figure_path).read_bytes()
+               if res.figure_path and Path(res.figure_path).is_file() else None)
+    return res._replace(figure_path=None), fig
+
+
+def checks_on(client) -> Callable:
+    """The ``run_checks`` of :func:`marineopt.validation.report.run_validation` for a
+    cluster: each check a task; results come back with their figures, which the client
+    writes into the report's staging directory."""
+    import uuid
+    from pathlib import Path
+
+    from marineopt._io import write_bytes_atomic
+
+    def run(checks, out_dir):
+        key = f"marineopt-check-{uuid.uuid4().hex[:8]}"
+        for _, (res, fig) in map_unordered(client, _check_task, [c.name for c in checks],
+                                           key=key):
+            if fig is not None:
+                path = Path(out_dir) / f"{res.name}.png"
+                write_bytes_atomic(path, fig, overwrite=True)
+                res = res._replace(figure_path=path)
+            yield res
 
     return run

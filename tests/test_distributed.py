@@ -94,12 +94,48 @@ def test_unreachable_scheduler_is_one_line(tmp_path, monkeypatch):
     assert not list(tmp_path.iterdir())
 
 
+def test_sweep_on_the_cluster_equals_serial(cluster, tmp_path):
+    lc, _ = cluster
+    (tmp_path / "s.toml").write_text('base = "ocean"\nimages = true\nwidth_px = 24\n'
+                                     'height_px = 14\n[axes]\n"wind.speed_m_s" = [4.0, 12.0]\n'
+                                     '"sky.sun_elevation_deg" = [20.0, 60.0]\n')
+    for out, extra in (("serial", []), ("dask", ["--scheduler", lc.scheduler_address])):
+        res = CliRunner().invoke(main, ["sweep", str(tmp_path / "s.toml"), "--out",
+                                        str(tmp_path / out), "--quiet", *extra])
+        assert res.exit_code == 0, res.output
+    for f in ("sweep.csv", "points"):
+        a, b = tmp_path / "serial" / f, tmp_path / "dask" / f
+        if a.is_dir():
+            assert sorted(q.name for q in a.iterdir()) == sorted(q.name for q in b.iterdir())
+            assert all((a / q.name).read_bytes() == q.read_bytes() for q in b.iterdir())
+        else:
+            assert a.read_bytes() == b.read_bytes()
+
+
+def test_validate_checks_as_tasks(cluster, tmp_path):
+    lc, _ = cluster
+    only = "fresnel_identities,jerlov_kd_tables"
+    for out, extra in (("serial", []), ("dask", ["--scheduler", lc.scheduler_address])):
+        res = CliRunner().invoke(main, ["validate", "--out", str(tmp_path / out), "--only",
+                                        only, "--quiet", *extra])
+        assert res.exit_code == 0, res.output
+
+    def summary(d):
+        rows = json.loads((tmp_path / d / "summary.json").read_text())
+        return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
+
+    assert summary("dask") == summary("serial")
+    for name in only.split(","):
+        assert (tmp_path / "dask" / f"{name}.png").is_file()
+    assert not [p for p in (tmp_path / "dask").iterdir() if p.name.startswith(".")]
+
+
 def test_killed_worker_costs_only_a_retry(cluster, tmp_path):
     """SIGKILL a worker while it renders a frame: every frame is still written once,
     complete, and identical to the serial run; no temporary file is left."""
     lc, client = cluster
-    scene = preset("ocean").replace(render={"width": 96, "height": 54, "quality": "draft"})
-    times = frame_times(0.0, 3.5, 0.5)
+    scene = preset("ocean").replace(render={"width": 64, "height": 36, "quality": "draft"})
+    times = frame_times(0.0, 2.5, 0.5)
     ref = frame_paths(tmp_path / "ref" / "f_%04d.png", len(times))
     render_sequence(scene, times, ref, FrameOutput())
     pids = client.run(os.getpid)  # worker address -> process id

@@ -8,6 +8,7 @@ import sys
 import click
 
 from marineopt.cli._common import BadValue, echo_json, format_table, library_errors, progress_enabled
+from marineopt.cli._scheduler import scheduler_client, scheduler_option
 
 
 def _split_names(values) -> list[str]:
@@ -28,8 +29,9 @@ def _split_names(values) -> list[str]:
               help="Print one JSON object: report (path), ok, and checks (the summary.json "
                    "rows).")
 @click.option("--list", "list_only", is_flag=True, help="List the checks and exit.")
+@scheduler_option
 @library_errors
-def validate(out_dir, only, overwrite, quiet, as_json, list_only):
+def validate(out_dir, only, overwrite, quiet, as_json, list_only, scheduler):
     """Run every validation check (or --only some) and write the report to --out DIR.
 
     Exit status 0 when every check passes (or shows its documented known
@@ -70,8 +72,14 @@ def validate(out_dir, only, overwrite, quiet, as_json, list_only):
                 bar.set_postfix_str(c.name)
                 yield c
 
-    report = run_validation(out_dir, only=names or None, overwrite=overwrite,
-                            registry=registry, progress=progress)
+    with scheduler_client(scheduler) as client:
+        run_checks = None
+        if client is not None:
+            from marineopt.distributed import checks_on
+
+            run_checks = checks_on(client)
+        report = run_validation(out_dir, only=names or None, overwrite=overwrite,
+                                registry=registry, progress=progress, run_checks=run_checks)
     if as_json:
         echo_json({"report": str(report.out_dir / "report.html"), "ok": report.ok,
                    "checks": summary_records(report.results)})

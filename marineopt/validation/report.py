@@ -387,7 +387,9 @@ def planned_files(names: Iterable[str]) -> list[str]:
 def run_validation(out_dir: str | os.PathLike, *, only: Iterable[str] | None = None,
                    overwrite: bool = False, registry: Registry | None = None,
                    progress: Callable[[Iterable], Iterable] | None = None,
-                   include_benchmarks: bool | None = None) -> ValidationReport:
+                   include_benchmarks: bool | None = None,
+                   run_checks: Callable[[list, Path], Iterable[CheckResult]] | None = None
+                   ) -> ValidationReport:
     """Run the checks and write the report into ``out_dir``.
 
     Parameters
@@ -407,6 +409,10 @@ def run_validation(out_dir: str | os.PathLike, *, only: Iterable[str] | None = N
         Append the recorded benchmarks (:func:`benchmark_appendices`: the accuracy-versus-
         time study, the Monte Carlo comparison) that the checkout has; default: only for the
         project's own checks, all of them.
+    run_checks : callable, optional
+        ``run_checks(checks, staging_dir)`` yields the checks' results in any order, their
+        figures written into the staging directory (e.g. checks as tasks on a Dask cluster,
+        :func:`marineopt.distributed.checks_on`); default: each in turn, here.
     """
     reg = load_checks() if registry is None else registry
     checks = reg.select(only)
@@ -428,8 +434,13 @@ def run_validation(out_dir: str | os.PathLike, *, only: Iterable[str] | None = N
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.staging-", dir=out))
     written: list[Path] = []
     try:
-        iterable = progress(checks) if progress is not None else checks
-        results = [c.run(staging) for c in iterable]
+        if run_checks is None:
+            iterable = progress(checks) if progress is not None else checks
+            results = [c.run(staging) for c in iterable]
+        else:
+            stream = run_checks(checks, staging)
+            got = {r.name: r for r in (progress(stream) if progress is not None else stream)}
+            results = [got[c.name] for c in checks]
         write_text_atomic(staging / "summary.json",
                           json.dumps(summary_records(results), indent=2, allow_nan=False) + "\n")
         for app in appendices:
