@@ -40,7 +40,7 @@ validate: $(STAMP)
 LIBLLVM ?= libllvm19
 
 bench: $(STAMP)
-	$(BIN)/python -m pip install --quiet -e '.[test,reference,bench]'
+	$(BIN)/python -m pip install --quiet -e '.[test,reference,bench,distributed]'
 	@if ls /usr/lib/*-linux-gnu/libLLVM*.so.$(patsubst libllvm%,%,$(LIBLLVM))* >/dev/null 2>&1; then :; \
 	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
 		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(LIBLLVM); \
