@@ -40,7 +40,7 @@ from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
-__all__ = ["DEFAULT_WAVELENGTHS_NM", "Sweep", "SweepError", "SweepRun", "evaluate_point",
+__all__ = ["DEFAULT_WAVELENGTHS_NM", "EXAMPLE", "Sweep", "SweepError", "SweepRun", "evaluate_point",
            "load_sweep", "point_scene", "remote_sensing_reflectance", "run_sweep"]
 
 #: Default Rrs wavelengths [nm]: SeaWiFS bands 2, 5 and 6 (443, 555, 670 nm; S. B. Hooker,
@@ -66,6 +66,20 @@ _ALTERNATIVES = {
     **{("sky", k): ("time", "latitude_deg", "longitude_deg")
        for k in ("sun_elevation_deg", "sun_azimuth_deg")},
 }
+
+
+#: A small sweep file (``marineopt sweep --example``): 4 points, thumbnails, 48x28 images.
+EXAMPLE = """# marineopt sweep file: a base scene and axes of scene fields ("section.field")
+base = "ocean"                          # a preset, or a scene file (relative to this file)
+wavelengths_nm = [443.0, 555.0, 670.0]  # remote-sensing reflectance at these [nm]
+images = true                           # thumbnails and a contact sheet
+width_px = 48                           # every point's render size (default: the base's)
+height_px = 28
+
+[axes]                                  # their cartesian product (or [[points]] tables)
+"wind.speed_m_s" = [4.0, 12.0]
+"water.type" = ["I", "9C"]
+"""
 
 
 class SweepError(ValueError):

@@ -165,7 +165,10 @@ def run(cmd: Command) -> Ran:
 def check_file(path: str) -> str | None:
     """None if PATH (or the numbered sequence it names) exists and loads; else why not."""
     p = Path(path)
-    paths = [p] if p.exists() else sorted(p.parent.glob(f"{p.stem}_*{p.suffix}"))
+    if re.search(r"%0?\d*d", p.name):  # a frame pattern (render --frames): its files
+        paths = sorted(p.parent.glob(re.sub(r"%0?\d*d", "*", p.name)))
+    else:
+        paths = [p] if p.exists() else sorted(p.parent.glob(f"{p.stem}_*{p.suffix}"))
     if not paths:
         return f"{path}: not written"
     for q in paths:
@@ -180,7 +183,11 @@ def load(path: Path) -> None:
     """Load PATH with a reader for its kind (raises when it cannot)."""
     suffix = path.suffix.lower()
     if path.is_dir():
-        if not (path / "report.html").is_file():
+        if (path / "sweep.csv").is_file():  # a sweep's output directory (text columns too)
+            import pandas as pd
+
+            assert len(pd.read_csv(path / "sweep.csv")) > 0 and (path / "plots.png").is_file()
+        elif not (path / "report.html").is_file():
             raise FileNotFoundError("no report.html in the directory")
     elif suffix == ".png":
         import matplotlib.image
@@ -201,6 +208,10 @@ def load(path: Path) -> None:
 
         mesh = trimesh.load(path, force="mesh")
         assert len(mesh.vertices) > 0
+    elif suffix in (".mp4", ".mkv", ".mov", ".webm"):
+        import imageio_ffmpeg
+
+        assert imageio_ffmpeg.count_frames_and_secs(str(path))[0] > 0
     elif suffix == ".toml":
         tomllib.loads(path.read_text(encoding="utf-8"))
     elif suffix == ".csv":

@@ -29,7 +29,10 @@ class SchedulerAddress(click.ParamType):
 
 
 class FrameSpec(click.ParamType):
-    """``START:STOP:STEP`` in seconds of scene time, both ends included -> the frame times."""
+    """``START:STOP:STEP`` in seconds of scene time, both ends included -> the frame times.
+
+    Each part is a number or a fraction (``0:10:1/24`` is 241 frames, 24 per second).
+    """
 
     name = "start:stop:step"
 
@@ -43,8 +46,8 @@ class FrameSpec(click.ParamType):
         text = str(value).strip()
         parts = text.split(":")
         try:
-            start, stop, step = (float(p) for p in parts)
-        except ValueError:
+            start, stop, step = (_seconds(p) for p in parts)
+        except (ValueError, ZeroDivisionError):
             self.fail(f"{text!r}: not START:STOP:STEP in seconds, such as 0:10:0.5", param, ctx)
         if not 0.0 <= start <= _TIME_MAX_S or not 0.0 <= stop <= _TIME_MAX_S:
             self.fail(f"{text!r}: START and STOP must be in [0, {_TIME_MAX_S:g}] s (the scene's "
@@ -55,6 +58,12 @@ class FrameSpec(click.ParamType):
             why = str(exc).split(": ", 1)[-1]
             self.fail(f"{text!r}: {why}" + ("" if "e.g." in why else "; such as 0:10:0.5"),
                       param, ctx)
+
+
+def _seconds(text: str) -> float:
+    """A number, or a fraction ``a/b`` (a step of ``1/24`` s: 24 frames per second)."""
+    num, _, den = text.partition("/")
+    return float(num) / float(den) if den else float(num)
 
 
 #: Latest frame time [s] (the scene's surface.time_s range).

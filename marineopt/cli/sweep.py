@@ -9,15 +9,16 @@ from marineopt.cli._scheduler import scheduler_client, scheduler_option
 
 
 @click.command("sweep")
-@click.argument("sweep_file", type=click.Path(dir_okay=False))
-@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False),
+@click.argument("sweep_file", required=False, type=click.Path(dir_okay=False))
+@click.option("--out", "out_dir", type=click.Path(file_okay=False),
               help="Output directory: sweep.csv, sweep.parquet, plots.png, contact_sheet.png "
                    "(with images), points/ (finished points, reused by a re-run).")
 @scheduler_option
 @click.option("--json", "as_json", is_flag=True, help="One JSON document on stdout (the rows).")
 @click.option("--quiet", is_flag=True, help="No progress bar and no table.")
+@click.option("--example", is_flag=True, help="Print a small example sweep file and exit.")
 @library_errors
-def sweep(sweep_file, out_dir, scheduler, as_json, quiet):
+def sweep(sweep_file, out_dir, scheduler, as_json, quiet, example):
     """Evaluate a base scene at every point of SWEEP_FILE (TOML) and write one table.
 
     \b
@@ -27,8 +28,13 @@ def sweep(sweep_file, out_dir, scheduler, as_json, quiet):
     foam coverage, remote-sensing reflectance at the wavelengths, mean image colour
     and luminance. Points already finished in --out are reused.
     """
-    from marineopt.sweep import load_sweep, number_columns, run_sweep
+    from marineopt.sweep import EXAMPLE, load_sweep, number_columns, run_sweep
 
+    if example:
+        click.echo(EXAMPLE, nl=False)
+        return
+    if sweep_file is None or out_dir is None:
+        raise click.UsageError("give a SWEEP_FILE and --out DIR (--example prints a sweep file)")
     sw = load_sweep(sweep_file)
     bar = None
     if progress_enabled(quiet or as_json):
