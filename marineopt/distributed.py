@@ -27,8 +27,8 @@ import contextlib
 import re
 from typing import Any, Callable, Iterable, Iterator
 
-__all__ = ["LOCAL", "CONNECT_TIMEOUT_S", "SchedulerError", "TaskFailed", "check_scheduler", "cluster_client",
-           "checks_on", "map_unordered", "tiles_on"]
+__all__ = ["LOCAL", "CONNECT_TIMEOUT_S", "SchedulerError", "TaskFailed", "check_scheduler",
+           "checks_on", "cluster_client", "map_unordered", "tiles_on"]
 
 #: The default scheduler: this machine's cores, without Dask.
 LOCAL = "local"
@@ -99,8 +99,9 @@ def map_unordered(client, fn: Callable, items: Iterable, *, key: str,
 
     ``shared`` values (small: a scene) travel inside each task; ``broadcast`` values
     (large: a prepared frame's surface and tables) are scattered once to every worker
-    and passed by reference (a worker that joins later fetches them from a peer). Task keys are ``{key}-{index}``, so a task lost with a worker is
-    recomputed under the same key. On an error or when the consumer stops (an interrupted
+    and passed by reference (a worker that joins later fetches them from a peer). Task
+    keys are ``{key}-{index}``, so a task lost with a worker is recomputed under the
+    same key. On an error or when the consumer stops (an interrupted
     client), the tasks not yet finished are cancelled.
     """
     from distributed import as_completed

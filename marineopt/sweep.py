@@ -30,6 +30,7 @@ the sweep's settings, so a re-run with more points computes only the new ones.
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import itertools
 import json
 import math
@@ -414,13 +415,10 @@ def _write_tables(rows, out: Path, numbers: list[str], sweep: Sweep) -> dict[str
         if df[k].map(lambda v: isinstance(v, list)).any():
             df[k] = df[k].map(lambda v: " ".join(f"{x:g}" for x in v) if isinstance(v, list)
                               else v)
-    write_text_atomic(out / "sweep.csv", df.to_csv(index=False, na_rep="",
-                                                   float_format=lambda v: repr(float(v))), overwrite=True,
-                      parents=True)
+    csv = df.to_csv(index=False, na_rep="", float_format=lambda v: repr(float(v)))
+    write_text_atomic(out / "sweep.csv", csv, overwrite=True, parents=True)
     files["csv"] = str(out / "sweep.csv")
-    try:
-        import pyarrow  # noqa: F401
-    except ImportError:
+    if importlib.util.find_spec("pyarrow") is None:
         files["parquet"] = None  # the optional extra 'sweep' is not installed
     else:
         with atomic_path(out / "sweep.parquet", overwrite=True) as tmp:

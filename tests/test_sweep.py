@@ -42,7 +42,8 @@ def _write(tmp_path, text, name="s.toml"):
     ('base = "nowhere.toml"\n[axes]\n"wind.speed_m_s" = [1.0]\n', "neither a preset"),
     ('base = "ocean"\nwavelengths_nm = [300.0]\n[axes]\n"wind.speed_m_s" = [1.0]\n',
      "allowed range [380, 780] nm"),
-    ('base = "ocean"\nframes = 3\n[axes]\n"wind.speed_m_s" = [1.0]\n', "'frames' is not a sweep key"),
+    ('base = "ocean"\nframes = 3\n[axes]\n"wind.speed_m_s" = [1.0]\n',
+     "'frames' is not a sweep key"),
 ])
 def test_bad_sweep_files_name_the_key(tmp_path, text, why):
     p = _write(tmp_path, text)

@@ -15,7 +15,7 @@ from marineopt.cli._common import OneLineError
 
 
 class SchedulerAddress(click.ParamType):
-    """``local`` or ``tcp://HOST:PORT`` (checked by :func:`marineopt.distributed.check_scheduler`)."""
+    """``local`` or ``tcp://HOST:PORT`` (:func:`marineopt.distributed.check_scheduler`)."""
 
     name = "scheduler"
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import time
 from pathlib import Path
 
@@ -25,11 +26,9 @@ def render_frames(scene, times, *, out: str, fps: float | None, bit_depth: int,
     if video:
         if bit_depth != 8:
             raise click.UsageError("a video is made of 8-bit frames: leave out --bit-depth 16")
-        try:
-            import imageio_ffmpeg  # noqa: F401
-        except ImportError:
+        if importlib.util.find_spec("imageio_ffmpeg") is None:
             raise OneLineError(f"--out {out}: a video needs imageio-ffmpeg: pip install -e "
-                               "'.[video]' (the optional extra 'video')") from None
+                               "'.[video]' (the optional extra 'video')")
         w, h = scene.render.width, scene.render.height
         if w % 2 or h % 2:
             raise click.UsageError(f"--out {out}: a video (yuv420p, what players read) needs an "
