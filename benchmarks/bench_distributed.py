@@ -5,7 +5,7 @@ Renders the same ``--frames`` sequence (default 24 frames of the ocean preset at
 
 - ``--scheduler local`` (the default): frames one after another, each frame's tiles on
   this machine's forked tile workers;
-- a ``LocalCluster`` on 127.0.0.1 with 2 worker processes of 1 thread each: one task
+- ``marineopt.distributed.local_cluster(2)``: 2 worker processes of 1 thread each, one task
   per frame, rendered inline on its worker, the client writing the files.
 
 and checks the two runs gave the same bytes. Then measures the cost model's terms:
@@ -82,7 +82,9 @@ def main(argv=None) -> int:
     ap.add_argument("--record", action="store_true", help="write RESULTS.md's section")
     args = ap.parse_args(argv)
 
-    from distributed import Client, LocalCluster
+    from distributed import Client
+
+    from marineopt.distributed import local_cluster
 
     from marineopt.render.renderer import prepare_frame, tile_rows
     from marineopt.render.scene import preset
@@ -107,8 +109,7 @@ def main(argv=None) -> int:
         one_core_s = time.perf_counter() - t0
 
         t0 = time.perf_counter()
-        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                          dashboard_address=None) as lc, Client(lc) as client:
+        with local_cluster(2) as lc, Client(lc) as client:
             start_s = time.perf_counter() - t0
             client.run(_warm, scene)  # each worker, as the serial run was warmed
             pipelined_s, latency_s = task_overhead(client)
@@ -153,6 +154,11 @@ def main(argv=None) -> int:
         f"{start_s:.1f} s (not in the wall time) |",
         "",
         f"- Bytes identical between the two runs: **{same}** ({n_files} frames).",
+        "- The workers run with `marineopt.distributed.WORKER_ENVIRON` (glibc's malloc "
+        "thresholds). The first recording of this benchmark (2026-12-17 02:19 UTC, load "
+        "8-13) used Dask's default worker environment, MALLOC_TRIM_THRESHOLD_=65536: 14.99 "
+        "CPU s per frame on the cluster against 3.48 serial, 0.29x the serial frames/min; "
+        "a 320x180 frame measured alone took 1.42 CPU s with that setting and 0.44 without.",
         f"- Cluster / serial throughput: **{fpm_dask / fpm_serial:.2f}x** by wall clock; "
         f"CPU seconds per frame {serial_cpu / len(times):.2f} serial, "
         f"{dask_cpu / len(times):.2f} on the cluster (CPU time is less disturbed by the "

@@ -28,13 +28,26 @@ import re
 from typing import Any, Callable, Iterable, Iterator
 
 __all__ = ["LOCAL", "CONNECT_TIMEOUT_S", "SchedulerError", "TaskFailed", "check_scheduler",
-           "checks_on", "cluster_client", "map_unordered", "tiles_on"]
+           "checks_on", "cluster_client", "WORKER_ENVIRON", "local_cluster", "map_unordered",
+           "tiles_on"]
 
 #: The default scheduler: this machine's cores, without Dask.
 LOCAL = "local"
 
 #: How long to try to reach a scheduler before giving up. [s]
 CONNECT_TIMEOUT_S = 10.0
+
+#: Environment of a worker process that renders, set before it starts. Dask's nanny sets
+#: ``MALLOC_TRIM_THRESHOLD_=65536`` (its config ``distributed.nanny.pre-spawn-environ``,
+#: to give memory back to the OS); any such setting turns off glibc's dynamic mmap
+#: threshold (mallopt(3): M_MMAP_THRESHOLD starts at 128 KiB and adapts up to 32 MiB on
+#: 64-bit systems unless M_TRIM_THRESHOLD or M_MMAP_THRESHOLD is set), so every large
+#: NumPy temporary of the renderer is a fresh mmap, page-faulted in and unmapped again:
+#: measured 3.1x the CPU time per 320x180 frame (1.42 against 0.44 s, 2026-12-17). These
+#: values restore the fast path: the trim threshold out of the way (1 GiB) and the mmap
+#: threshold at glibc's own dynamic maximum, 32 MiB. Export them before ``dask worker``
+#: (set variables take precedence over Dask's config), as the README shows.
+WORKER_ENVIRON = {"MALLOC_TRIM_THRESHOLD_": str(1 << 30), "MALLOC_MMAP_THRESHOLD_": str(32 << 20)}
 
 _ADDRESS = re.compile(r"^tcp://(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9.-]+):(?P<port>\d{1,5})$")
 
@@ -89,6 +102,24 @@ def cluster_client(address: str, *, timeout_s: float | None = None) -> Iterator[
         yield client
     finally:
         client.close()
+
+
+@contextlib.contextmanager
+def local_cluster(n_workers: int = 2) -> Iterator[Any]:
+    """A :class:`distributed.LocalCluster` on 127.0.0.1: ``n_workers`` processes of one
+    thread each (nannies restart a worker that dies), started with :data:`WORKER_ENVIRON`.
+    For tests and benchmarks; users start ``dask scheduler`` and ``dask worker``."""
+    import dask
+    from distributed import LocalCluster
+
+    env = {**dask.config.get("distributed.nanny.pre-spawn-environ"), **WORKER_ENVIRON}
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": env}):
+        cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=None)
+    try:
+        yield cluster
+    finally:
+        cluster.close()
 
 
 def map_unordered(client, fn: Callable, items: Iterable, *, key: str,

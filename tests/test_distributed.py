@@ -16,7 +16,7 @@ import socket
 import pytest
 from click.testing import CliRunner
 
-from distributed import Client, LocalCluster  # the extra 'distributed': fail if broken
+from distributed import Client  # the extra 'distributed': fail if broken
 from marineopt.cli.main import main
 from marineopt.render.scene import preset
 from marineopt.render.sequence import FrameOutput, frame_paths, frame_times, render_sequence
@@ -26,8 +26,9 @@ SMALL = ["--preset", "ocean", "--width", "48", "--height", "27", "--quality", "d
 
 @pytest.fixture(scope="module")
 def cluster():
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None) as lc, Client(lc, set_as_default=False) as client:
+    from marineopt.distributed import local_cluster
+
+    with local_cluster(2) as lc, Client(lc, set_as_default=False) as client:
         yield lc, client
 
 
@@ -157,3 +158,13 @@ def test_killed_worker_costs_only_a_retry(cluster, tmp_path):
     assert sorted(p.name for p in (tmp_path / "run").iterdir()) == [p.name for p in paths]
     assert [p.read_bytes() for p in paths] == [p.read_bytes() for p in ref]
     client.wait_for_workers(2, timeout=60)  # the nanny restarts it for the next tests
+
+
+def test_workers_get_the_fast_malloc_environment(cluster):
+    """Dask's default MALLOC_TRIM_THRESHOLD_=65536 triples the renderer's CPU time; the
+    workers of local_cluster start with WORKER_ENVIRON instead."""
+    from marineopt.distributed import WORKER_ENVIRON
+
+    _, client = cluster
+    envs = client.run(lambda: {k: os.environ.get(k) for k in WORKER_ENVIRON})
+    assert list(envs.values()) == [WORKER_ENVIRON] * 2
