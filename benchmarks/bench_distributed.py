@@ -104,9 +104,9 @@ def main(argv=None) -> int:
                         FrameOutput())
         serial_s, serial_cpu = time.perf_counter() - t0, cpu_seconds() - c0
         # one frame on one core (inline tiles), for the cost model
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         render_frame(scene, times[1], FrameOutput(), workers=1)
-        one_core_s = time.perf_counter() - t0
+        one_core_s, one_core_cpu = time.perf_counter() - t0, time.process_time() - c0
 
         t0 = time.perf_counter()
         with local_cluster(2) as lc, Client(lc) as client:
@@ -134,8 +134,7 @@ def main(argv=None) -> int:
 
     fpm_serial = 60.0 * len(times) / serial_s
     fpm_dask = 60.0 * len(times) / dask_s
-    per_frame_in_cluster = 2 * dask_s / len(times)  # worker-seconds per frame
-    overhead_per_frame = per_frame_in_cluster - one_core_s
+    cpu_frame = dask_cpu / len(times)  # CPU seconds per frame on the cluster, all included
     bytes_frame = task_in + png
     lines = [
         f"Date: {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC. {len(times)} frames of "
@@ -163,9 +162,11 @@ def main(argv=None) -> int:
         f"CPU seconds per frame {serial_cpu / len(times):.2f} serial, "
         f"{dask_cpu / len(times):.2f} on the cluster (CPU time is less disturbed by the "
         "other jobs than the wall clock).",
-        f"- One frame on one core (inline tiles): {one_core_s:.2f} s; on the cluster each "
-        f"frame cost {per_frame_in_cluster:.2f} worker-seconds, so scheduling, transfer and "
-        f"the two workers' contention cost {overhead_per_frame:+.2f} s per frame.",
+        f"- One frame on one core (inline tiles, this process): {one_core_cpu:.2f} CPU s "
+        f"({one_core_s:.2f} s wall under the load); a frame on the cluster cost "
+        f"{cpu_frame:.2f} CPU s (workers' and client's), so a task's scheduling, transfer, "
+        f"file writing and the workers' own threads add {cpu_frame - one_core_cpu:+.2f} CPU s "
+        "per frame.",
         f"- Task overhead (empty tasks): {1e3 * pipelined_s:.2f} ms per task pipelined "
         f"(200 tasks), {1e3 * latency_s:.2f} ms one at a time (median of 30).",
         f"- Bytes moved per frame (a task per frame): {task_in / 1e3:.1f} kB in (the pickled "
@@ -178,9 +179,11 @@ def main(argv=None) -> int:
         f"float32 XYZ rows in all.",
         "",
         "Cost model, a task per frame, on N machines of this kind (2 cores each, 2 workers "
-        "of 1 thread): T(F, N) = F (t_core + o) / (2N) + F b / B + T_start, with t_core the "
-        f"frame on one core ({one_core_s:.2f} s here), o the per-task overhead measured above "
-        f"({1e3 * pipelined_s:.2f} ms, negligible), b the bytes per frame "
+        "of 1 thread): T(F, N) = F t_task / (2N) + F b / B + T_start, with t_task the CPU "
+        f"seconds a frame costs on the cluster ({cpu_frame:.2f} s here: CPU time, because the "
+        "wall clock of this shared machine measures the other jobs too; an idle core gives "
+        "about the same wall time), which includes the task overhead "
+        f"({1e3 * pipelined_s:.2f} ms per empty task, negligible), b the bytes per frame "
         f"({bytes_frame / 1e3:.0f} kB), B = 125 MB/s (gigabit Ethernet, assumed: not measured) "
         "through the client, which alone writes files, and T_start the workers' warm-up "
         f"(about {start_s:.0f} s to start, plus the first frame's table builds). For F = 240 "
@@ -190,7 +193,7 @@ def main(argv=None) -> int:
         "|---:|---:|---:|---:|",
     ]
     for n in (1, 2, 4, 8, 16, 32):
-        compute = 240 * (one_core_s + pipelined_s) / (2 * n)
+        compute = 240 * cpu_frame / (2 * n)
         transfer = 240 * bytes_frame / BANDWIDTH_B_S
         lines.append(f"| {n} | {compute / 60:.2f} | {transfer:.1f} | "
                      f"{60 * 240 / (compute + transfer):.0f} |")

@@ -97,7 +97,8 @@ def test_unreachable_scheduler_is_one_line(tmp_path, monkeypatch):
 
 def test_sweep_on_the_cluster_equals_serial(cluster, tmp_path):
     lc, _ = cluster
-    (tmp_path / "s.toml").write_text('base = "ocean"\nimages = true\nwidth_px = 24\n'
+    (tmp_path / "fast.toml").write_text('[render]\nquality = "draft"\nwavelengths = 8\n')
+    (tmp_path / "s.toml").write_text('base = "fast.toml"\nimages = true\nwidth_px = 24\n'
                                      'height_px = 14\n[axes]\n"wind.speed_m_s" = [4.0, 12.0]\n'
                                      '"sky.sun_elevation_deg" = [20.0, 60.0]\n')
     for out, extra in (("serial", []), ("dask", ["--scheduler", lc.scheduler_address])):

@@ -13,7 +13,10 @@ from click.testing import CliRunner
 from marineopt.cli.main import main
 from marineopt.sweep import SweepError, load_sweep, remote_sensing_reflectance
 
-SWEEP = '''base = "ocean"
+#: A draft scene with 8 wavelengths: the sweep's numbers do not need more here.
+FAST_BASE = '[render]\nquality = "draft"\nwavelengths = 8\n'
+
+SWEEP = '''base = "fast.toml"
 images = true
 width_px = 32
 height_px = 18
@@ -76,6 +79,7 @@ def test_rrs_of_a_non_scattering_deep_water_is_zero():
 
 
 def test_sweep_table_and_reuse(tmp_path):
+    (tmp_path / "fast.toml").write_text(FAST_BASE)
     p = _write(tmp_path, SWEEP.format(winds="[4.0, 12.0]"))
     out = tmp_path / "out"
     res = CliRunner().invoke(main, ["sweep", str(p), "--out", str(out), "--json"])
