@@ -17,12 +17,13 @@ import re
 import shutil
 import uuid
 from pathlib import Path
-from typing import Any, Callable, Iterable, NamedTuple
+from typing import Callable, Iterable, NamedTuple
 
 import numpy as np
 
 __all__ = ["FrameOutput", "FrameRecord", "FrameError", "VIDEO_SUFFIXES", "frame_paths",
-           "frame_times", "render_frame", "render_sequence", "write_video"]
+           "frame_times", "remove_frame_dir", "render_frame", "render_sequence",
+           "video_frame_dir", "write_video"]
 
 #: Suffixes written as a video (through imageio-ffmpeg, the optional extra ``video``).
 VIDEO_SUFFIXES = (".mp4", ".mkv", ".mov", ".webm")
@@ -228,9 +229,3 @@ def video_frame_dir(out: str | Path) -> Path:
 def remove_frame_dir(out: str | Path) -> None:
     """Remove a written video's frame directory."""
     shutil.rmtree(video_frame_dir(out), ignore_errors=True)
-
-
-def sequence_summary(records: list[FrameRecord]) -> dict[str, Any]:
-    """Counts of written and skipped frames."""
-    return {"frames_written": sum(r.status == "written" for r in records),
-            "frames_skipped": sum(r.status == "skipped" for r in records)}
