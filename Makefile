@@ -15,9 +15,17 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test,reference]'
 	touch $(STAMP)
 
+# The extras the tests exercise (Dask cluster, video, Parquet), re-installed when the
+# project metadata changes.
+TEST_STAMP := $(VENV)/.installed-test
+
+$(TEST_STAMP): $(STAMP) pyproject.toml
+	$(BIN)/python -m pip install --quiet -e '.[test,reference,distributed,video,sweep]'
+	touch $(TEST_STAMP)
+
 # Headless Chromium (Debian package) for tests/test_report_browser.py; installed only if
 # missing (needs root and the Debian mirror; without it those tests fail, they never skip).
-test: $(STAMP)
+test: $(TEST_STAMP)
 	command -v chromium >/dev/null || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium)
 	$(BIN)/python -m pytest -n 2 -q
 
@@ -38,7 +46,7 @@ figures: $(STAMP)
 LIBLLVM ?= libllvm19
 
 bench: $(STAMP)
-	$(BIN)/python -m pip install --quiet -e '.[test,reference,bench]'
+	$(BIN)/python -m pip install --quiet -e '.[test,reference,bench,distributed]'
 	@if ls /usr/lib/*-linux-gnu/libLLVM*.so.$(patsubst libllvm%,%,$(LIBLLVM))* >/dev/null 2>&1; then :; \
 	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
 		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(LIBLLVM); \

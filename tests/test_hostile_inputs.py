@@ -29,6 +29,7 @@ from click.testing import CliRunner
 
 from marineopt.cli import _common
 from marineopt.cli._common import FloatList, Length
+from marineopt.cli._scheduler import FrameSpec, SchedulerAddress
 from marineopt.cli.main import COMMANDS, main
 from marineopt.cli.surface import ResolutionOrAuto, SizeOrAuto
 from marineopt.render import scene as scene_mod
@@ -55,6 +56,9 @@ VALUES_BY_TYPE: dict[type, tuple[str, ...]] = {
     SizeOrAuto: HOSTILE + EXTREME_FLOAT + BAD_LENGTHS,
     ResolutionOrAuto: HOSTILE + HUGE_INT,
     FloatList: HOSTILE + EXTREME_FLOAT + BAD_LISTS,
+    FrameSpec: HOSTILE + EXTREME_FLOAT + BAD_LISTS + ("0:1:0.3", "-1:1:1", "0:2e6:1"),
+    SchedulerAddress: HOSTILE + ("tcp://", "tcp://host", "tcp://host:0", "tcp://h:99999",
+                                 "udp://127.0.0.1:1"),
     # names, times, check names: the same text values (they must not crash either)
     click.types.StringParamType: HOSTILE,
 }
@@ -83,10 +87,13 @@ BASE: dict[str, list[str]] = {
     "render": ["small.toml", "--width", "8", "--height", "6", "--quality", "draft",
                "--out", "r.npy", "--overwrite", "--json", "--quiet"],
     "presets": ["--json"],
+    "sweep": ["sweep.toml", "--out", "sw", "--quiet", "--json"],
     "validate": ["--out", "report", "--quiet", "--json"],
     "figures": ["--out", "figs", "--only", "fig6", "--width", "8", "--height", "6", "--quality",
                 "draft", "--overwrite", "--quiet", "--json"],
 }
+#: The sweep of BASE["sweep"]: one point of the small scene.
+SMALL_SWEEP = 'base = "small.toml"\n[axes]\n"wind.speed_m_s" = [5.0]\n'
 #: Options that only act together with others get their own base.
 CONTEXT: dict[tuple[str, str], list[str]] = {
     ("spectrum", "hs_m"): ["--model", "jonswap-hs-tp", "--hs", "2", "--tp", "8", "--json"],
@@ -287,6 +294,7 @@ def _check(result, spellings: set[str], is_number: bool, non_finite: list[str],
 def test_hostile_option(command, option, value, tmp_path, monkeypatch, strict_json):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "small.toml").write_text(_scene_toml())
+    (tmp_path / "sweep.toml").write_text(SMALL_SWEEP)
     opt = next(p for p in _command(command).params if p.name == option)
     args = _with_option(CONTEXT.get((command, option), BASE[command]), opt, value)
     result = CliRunner().invoke(main, [command, *args])

@@ -25,6 +25,7 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
     "render": ("render", "render", "Render a scene or preset to an image."),
     "presets": ("render", "presets", "List the built-in scene presets."),
     "figures": ("figures", "figures", "Render the paper's figures as captioned contact sheets."),
+    "sweep": ("sweep", "sweep", "Evaluate a scene over axes of scene fields: table, plots."),
     "validate": ("validate", "validate", "Check the physics against published tables; write a report."),
 }
 
