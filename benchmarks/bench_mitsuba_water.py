@@ -112,6 +112,7 @@ def comparison_scene(name: str, width: int, height: int, transport: str | None =
     s = s.replace(sky={"model": "constant", "luminance_cd_m2": SKY_LUMINANCE_CD_M2,
                        "sun_elevation_deg": None, "sun_azimuth_deg": None},
                   render={"width": width, "height": height, "effects": dict(EFFECTS)},
+                  clouds={"coverage": 0.0},  # the Monte Carlo scene has no cloud layer
                   **({"water": water} if water else {}))
     if transport is not None and getattr(s.water, "transport", None) != transport:
         raise ValueError(f"the scene ignored water.transport = {transport!r}")

@@ -123,7 +123,7 @@ def test_validate_checks_as_tasks(cluster, tmp_path):
         assert res.exit_code == 0, res.output
 
     def summary(d):
-        rows = json.loads((tmp_path / d / "summary.json").read_text())
+        rows = json.loads((tmp_path / d / "summary.json").read_text())["checks"]
         return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
 
     assert summary("dask") == summary("serial")

@@ -120,6 +120,18 @@ def test_glint_drops_under_a_cloud():
     assert np.all(g1 < 0.05 * g0) and np.all(g0 > 0)
 
 
+def test_clouds_under_a_sunless_sky_stay_finite():
+    # no sun (the constant sky): the single-scattering march sees mu_sun -> 0, where the
+    # closed form (1 - e^{-aL})/a once overflowed; the lighting must stay finite
+    scene = preset("tropical").replace(sky={"model": "constant", "luminance_cd_m2": 5000.0,
+                                            "sun_elevation_deg": None,
+                                            "sun_azimuth_deg": None})
+    with np.errstate(over="raise", invalid="raise"):
+        light = build_lighting(scene, WL, clouds=True)
+    assert light.clouds is not None
+    assert np.all(np.isfinite(light.ed0)) and np.all(light.ed0 > 0.0)
+
+
 def test_clouds_drift_with_the_wind_and_are_seeded():
     a = _cloudy(0.5)
     la = build_lighting(a, WL).clouds

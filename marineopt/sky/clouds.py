@@ -426,9 +426,13 @@ class CloudLayer:
                 length = dsi * frac
                 al = self.sigma * (length + (dep_b - dep_a) / self._mu_sun)  # a L
                 small = np.abs(al) < 1e-6
-                g = np.where(small, 1.0, -np.expm1(-al) / np.where(small, 1.0, al))
-                ss += (np.exp(-taui) * self.sigma * length * g
-                       * np.exp(-self.sigma * dep_a / self._mu_sun))
+                # sigma e^{-sigma A/mu} (1 - e^{-a L}) / a written as sigma L (e^{-sigma A/mu}
+                # - e^{-sigma (L + B/mu)}) / (a L): both exponents are <= 0, so a low sun
+                # (a L large and negative) cannot overflow
+                ea = np.exp(-self.sigma * dep_a / self._mu_sun)
+                eb = np.exp(-self.sigma * (length + dep_b / self._mu_sun))
+                part = np.where(small, ea, (ea - eb) / np.where(small, 1.0, al))
+                ss += np.exp(-taui) * self.sigma * length * part
             # the depth below the top where the light seen is scattered, weighted by
             # each step's share of the opacity
             wk = np.exp(-taui) * -np.expm1(-dtau)
