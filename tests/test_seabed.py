@@ -246,8 +246,12 @@ def _lab(xyz, key):
 def test_skipped_caustics_are_invisible_at_480x270():
     # Jerlov IB, 30 m deep: the bottom is still planned (its term is about 1 % of the
     # luminance), the caustics not (their bound 0.0085 < 0.01). Forced on, the frame
-    # changes by less than Delta E 2000 = 1 at the 99th percentile.
+    # changes by less than Delta E 2000 = 1 at the 99th percentile. One FFT cascade: with
+    # three, the finer slopes raise the map's p99 |C - 1| at 30 m from 0.93 to 2.16 and
+    # no IB depth has the bottom planned but the caustics not (the honesty of a skip is
+    # what is tested here, so the scene is one where the planner skips).
     scene = preset("tropical").replace(water={"type": "IB", "depth_m": 30.0},
+                                       surface={"cascades": 1},
                                        render={"width": 480, "height": 270})
     plan = plan_scene(scene)
     assert plan.enabled("bottom") and not plan.enabled("caustics")
