@@ -161,15 +161,10 @@ def _scalar(where: str, value: Any) -> Any:
 
 def load_sweep(path: str | Path) -> Sweep:
     """Read and check a sweep file: keys, values and every point's scene."""
-    from marineopt.render.scene import SceneError
+    from marineopt.render.scene import SceneError, read_toml
 
     p = Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(f"sweep file {p} does not exist")
-    try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise SweepError(f"{p}: not valid TOML: {exc}") from None
+    doc = read_toml(p, "sweep", SweepError)
     unknown = [k for k in doc if k not in _TOP_KEYS]
     if unknown:
         raise SweepError(f"{p}: {unknown[0]!r} is not a sweep key; known: {', '.join(_TOP_KEYS)}")

@@ -701,16 +701,21 @@ def parse_scene(data: dict[str, Any], *, name: str = "scene") -> Scene:
     return Scene(name=name, **sections)
 
 
-def load_scene(path: str | Path) -> Scene:
-    """Read a TOML scene file; raise :class:`SceneError` naming any bad field."""
+def read_toml(path: str | Path, what: str, error: type[Exception]) -> dict[str, Any]:
+    """The TOML document at ``path`` (a ``what`` file: "scene", "sweep"); FileNotFoundError
+    when it is missing, ``error`` naming the file when it is not valid TOML."""
     p = Path(path)
     if not p.is_file():
-        raise FileNotFoundError(f"scene file {p} does not exist")
+        raise FileNotFoundError(f"{what} file {p} does not exist")
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
+        return tomllib.loads(p.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
-        raise SceneError(f"{p}: not valid TOML: {exc}") from None
-    return parse_scene(data, name=p.stem)
+        raise error(f"{p}: not valid TOML: {exc}") from None
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read a TOML scene file; raise :class:`SceneError` naming any bad field."""
+    return parse_scene(read_toml(path, "scene", SceneError), name=Path(path).stem)
 
 
 def preset(name: str = "ocean") -> Scene:
