@@ -138,9 +138,11 @@ def apply_glare(xyz: ArrayLike, white_cd_m2: float, pixel_angle_deg: float, *,
         return x.copy()
     frac = np.zeros_like(y)
     frac[over] = 1.0 - white_cd_m2 / y[over]
-    bright = x.astype(np.float64) * frac[..., None]
-    k = glare_kernel(float(pixel_angle_deg), float(radius_deg))
-    out = x.astype(np.float64) - bright
+    # single-precision FFTs (scipy.fft keeps float32): the frame is float32 anyway, and a
+    # 4K frame's padded transforms then take half the memory and time
+    bright = x * frac[..., None].astype(np.float32)
+    k = glare_kernel(float(pixel_angle_deg), float(radius_deg)).astype(np.float32)
+    out = x - bright
     for c in range(3):
         out[..., c] += fftconvolve(bright[..., c], k, mode="same")
     return np.maximum(out, 0.0).astype(np.float32)
