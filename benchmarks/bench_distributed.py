@@ -139,9 +139,11 @@ def main(argv=None) -> int:
     lines = [
         f"Date: {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC. {len(times)} frames of "
         f"the ocean preset at {args.width}x{args.height}, balanced quality, 1/24 s apart. "
-        f"**The machine was shared with other engineers' jobs during this run** (1-min load "
-        f"average {load0:.1f} before, {load1:.1f} after, on 2 cores): absolute times are "
-        f"noisy and slow; the ratios come from the same run. The lead may re-run it "
+        f"1-min load average {load0:.1f} before, {load1:.1f} after, on "
+        f"{os.cpu_count()} cores"
+        + ("" if max(load0, load1) <= (os.cpu_count() or 1) + 0.5 else
+           " (**other jobs shared the machine**: absolute times are noisy and slow)")
+        + "; the ratios come from the same run "
         f"(`.venv/bin/python benchmarks/bench_distributed.py --record`).",
         "",
         "| run | wall [s] | frames/min | notes |",
@@ -163,7 +165,7 @@ def main(argv=None) -> int:
         f"{dask_cpu / len(times):.2f} on the cluster (CPU time is less disturbed by the "
         "other jobs than the wall clock).",
         f"- One frame on one core (inline tiles, this process): {one_core_cpu:.2f} CPU s "
-        f"({one_core_s:.2f} s wall under the load); a frame on the cluster cost "
+        f"({one_core_s:.2f} s wall); a frame on the cluster cost "
         f"{cpu_frame:.2f} CPU s (workers' and client's), so a task's scheduling, transfer, "
         f"file writing and the workers' own threads add {cpu_frame - one_core_cpu:+.2f} CPU s "
         "per frame.",
