@@ -406,7 +406,7 @@ def _transport_reason(scene, plan: _Decisions) -> str:
                "solutions of the radiative transfer equation (marineopt.water.rte_table; "
                "deep water over sun and view zenith, relative azimuth, bb/(a+bb) and b_w/b)")
         if math.isfinite(w.depth_m) and plan.enabled("bottom"):
-            why += (f"; the bottom at {w.depth_m:g} m (albedo {w.bottom_albedo:g}) is visible: "
+            why += (f"; the bottom at {w.depth_m:g} m ({_albedo_text(w)}) is visible: "
                     "its second table over the bottom's optical depth c z, the Lambertian "
                     "albedo exact (marineopt.water.rte_table.bottom_scene_nodes)")
         elif math.isfinite(w.depth_m):
