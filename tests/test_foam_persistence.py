@@ -16,7 +16,7 @@ from marineopt.foam import (foam_history_times, foam_opacity, persistent_foam,
                             whitecap_decay_time_monahan1971)
 from marineopt.render.scene import preset
 from marineopt.render.surface import (FOAM_UPSAMPLE, build_wave_field, foam_coverage,
-                                      foam_intensity, foam_texture)
+                                      foam_intensity, foam_texture, zoom_periodic_cubic)
 from marineopt.render.trace import traced_surface
 
 
@@ -27,6 +27,19 @@ def test_decay_time_table():
     assert 2.54 < float(whitecap_decay_time_monahan1971(17.5)) < 3.85
     with pytest.raises(ValueError):
         whitecap_decay_time_monahan1971(-1.0)
+
+
+@pytest.mark.parametrize("r", [2, 3, 4])
+def test_texture_upsampling_is_scipys_periodic_cubic_zoom(r):
+    # the foam texture's upsampling, done as r phases per axis, against scipy's own
+    # general zoom of the same grid (the reference: scipy computes it, not this code)
+    from scipy import ndimage
+
+    g = np.random.default_rng(3).random((32, 32)) ** 4   # sparse, peaked, like foam
+    ref = ndimage.zoom(g, r, order=3, mode="grid-wrap", grid_mode=True)
+    out = zoom_periodic_cubic(g, r)
+    assert out.shape == ref.shape == (32 * r, 32 * r)
+    np.testing.assert_allclose(out, ref, rtol=0.0, atol=1e-12)
 
 
 def test_history_window_depends_on_time_only():

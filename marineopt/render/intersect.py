@@ -233,7 +233,7 @@ def pyramid_lookup(pyramid, cell_m: float, x: FloatArray, y: FloatArray,
     it = np.int32 if flat.size < 2**31 else np.int64
     offsets = offsets.astype(it)
 
-    def at(lev):
+    def at(lev, u, v):
         # the arithmetic of a + (b - a) f in place (the same operations in the same order,
         # so the same bits, without a temporary array per step)
         scale = np.ldexp(np.float32(1.0), -lev.astype(np.int32)).astype(np.float32)  # 2^-L
@@ -266,11 +266,23 @@ def pyramid_lookup(pyramid, cell_m: float, x: FloatArray, y: FloatArray,
                               for r in (r0 + i0, r0 + i1, r1 + i0, r1 + i1))
         return bilerp_inplace(g00, g10, g01, g11, fv, fu)
 
-    a = at(l0)
-    out = at(np.minimum(l0 + 1, n_levels - 1))
-    out -= a
-    out *= w[:, None]
-    out += a
+    out = at(l0, u, v)
+    # the level above only where the footprint lies between two levels (w > 0, so
+    # l0 is below the top): a footprint under one cell (level 0, the near field of a
+    # coarse grid) or of the whole patch takes level l0 alone, which a + (b - a) 0 is
+    upper = np.flatnonzero(w > 0.0)
+    if upper.size == w.size:
+        b = at(l0 + 1, u, v)
+        b -= out
+        b *= w[:, None]
+        out += b
+    elif upper.size:
+        a = out.take(upper, axis=0)
+        b = at(l0.take(upper) + 1, u.take(upper), v.take(upper))
+        b -= a
+        b *= w.take(upper)[:, None]
+        b += a
+        out[upper] = b
     if pyramid[0].ndim == 2:
         out = out[:, 0]
     return out.reshape(x.shape + out.shape[1:])

@@ -15,12 +15,13 @@ from __future__ import annotations
 import functools
 import time
 from types import SimpleNamespace
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from marineopt._typing import FloatArray
-from marineopt.render.intersect import PeriodicSurface, intersect, intersect_march
+from marineopt.render.intersect import (FilteredSlopes, PeriodicSurface, intersect,
+                                        intersect_march)
 from marineopt.render.shade import mean_facet, shade_sea, shade_sky
 from marineopt.render.surface import periodic_surface, surface_for_scene
 
@@ -189,52 +190,81 @@ def trace_rays(scene, plan, effects, lighting, psurf, origin, d, pix, stats, *, 
     t_b = time.perf_counter()
     stats["rays_primary"] += d.shape[0]
     stats["march_steps_max"] = max(stats["march_steps_max"], hit.steps)
-    # shading in chunks of SHADE_RAYS (its spectral temporaries are ~2 kB per ray)
+    # the footprint-filtered slopes and the occlusion rays of all the sea rays at once
+    # (one occlusion march per batch: its last few rays' steps cost the same for any
+    # number of rays), then the shading in chunks of SHADE_RAYS (its spectral
+    # temporaries are ~2 kB per ray)
+    idx = np.flatnonzero(hit.hit)
+    sea = _sea_terms(plan, effects, psurf, d.take(idx, axis=0), hit.position.take(idx, axis=0),
+                     hit.t.take(idx), pix, stats)
     for c0 in range(0, d.shape[0], SHADE_RAYS):
         c1 = min(d.shape[0], c0 + SHADE_RAYS)
-        rad[c0:c1] = _shade_hits(plan, effects, lighting, psurf, d[c0:c1], hit.hit[c0:c1],
-                            hit.position[c0:c1], hit.t[c0:c1], pix, stats, seabed,
-                            origin=origin)
+        k0, k1 = np.searchsorted(idx, (c0, c1))
+        rad[c0:c1] = _shade_hits(effects, lighting, d[c0:c1], hit.hit[c0:c1],
+                                 sea.chunk(k0, k1), pix, seabed, origin=origin)
     t_c = time.perf_counter()
     stats["seconds_intersect"] += t_b - t_a
     stats["seconds_shade"] += t_c - t_b
     return rad
 
 
-def _shade_hits(plan, effects, lighting, psurf, d, hit, position, t_hit, pix, stats,
-                seabed=None, origin=None) -> FloatArray:
-    """XYZ radiance of rays ``d`` with known surface hits (``hit``, ``position``, ``t_hit``)."""
+class _SeaTerms(NamedTuple):
+    """What the shading of rays that meet the sea needs besides the lighting, one row
+    per such ray: directions, hit points [m], pixel footprints [m], the filtered slopes
+    and the traced occlusion (None: not traced)."""
+
+    d: FloatArray
+    position: FloatArray
+    footprint_m: FloatArray
+    slopes: FilteredSlopes
+    occluded: FloatArray | None
+
+    def chunk(self, k0: int, k1: int) -> "_SeaTerms":
+        """Rows ``k0:k1`` (views)."""
+        sl = type(self.slopes)(*(None if a is None else a[k0:k1] for a in self.slopes))
+        return _SeaTerms(self.d[k0:k1], self.position[k0:k1], self.footprint_m[k0:k1], sl,
+                         None if self.occluded is None else self.occluded[k0:k1])
+
+
+def _sea_terms(plan, effects, psurf, dh, p, t, pix, stats) -> _SeaTerms:
+    """The footprints, filtered slopes and reflection occlusion of rays ``dh`` that meet
+    the sea at ``p`` [m], ``t`` [m] along them."""
+    # Footprint of the pixel on the surface, along the view (the larger side).
+    footprint = FOOTPRINT_SCALE * t * pix / np.maximum(np.abs(dh[:, 2]), 1e-6)
+    slopes = psurf.filtered(p[:, 0], p[:, 1], footprint)
+    occluded = None
+    if effects.get("reflection_occlusion", False) and plan.occlusion_rays:
+        near = footprint < OCCLUSION_RAY_MAX_FOOTPRINT_CELLS * psurf.cell_m
+        if np.any(near):
+            sl_near = type(slopes)(*(None if a is None else a[near] for a in slopes))
+            n, _, r = mean_facet(dh[near], sl_near)
+            start = p[near] + 1e-3 * n
+            sec = intersect_march(start, r, psurf, pixel_angle_rad=0.0, max_steps=96)
+            # Fade the traced (binary) result out towards the footprint limit,
+            # where the statistical Smith term takes over without a seam.
+            fade = np.clip(2.0 - 2.0 * footprint[near]
+                           / (OCCLUSION_RAY_MAX_FOOTPRINT_CELLS * psurf.cell_m), 0.0, 1.0)
+            occluded = np.zeros(dh.shape[0])
+            occluded[np.nonzero(near)[0]] = sec.hit * fade
+            stats["rays_occlusion"] += int(near.sum())
+    return _SeaTerms(dh, p, footprint, slopes, occluded)
+
+
+def _shade_hits(effects, lighting, d, hit, sea: _SeaTerms, pix, seabed=None,
+                origin=None) -> FloatArray:
+    """XYZ radiance of rays ``d``: the sky where ``hit`` is False, else the sea (``sea``,
+    the rows of the rays that hit, in order)."""
     rad = np.empty((d.shape[0], 3))
     sky = ~hit
     if np.any(sky):
         rad[sky] = shade_sky(lighting, d[sky], xyz=True, origin=origin)
     idx = np.nonzero(hit)[0]
     if idx.size:
-        dh = d[idx]
-        p = position[idx]
-        t = t_hit[idx]
-        # Footprint of the pixel on the surface, along the view (the larger side).
-        footprint = FOOTPRINT_SCALE * t * pix / np.maximum(np.abs(dh[:, 2]), 1e-6)
-        slopes = psurf.filtered(p[:, 0], p[:, 1], footprint)
-        occluded = None
-        if effects.get("reflection_occlusion", False) and plan.occlusion_rays:
-            near = footprint < OCCLUSION_RAY_MAX_FOOTPRINT_CELLS * psurf.cell_m
-            if np.any(near):
-                sl_near = type(slopes)(*(None if a is None else a[near] for a in slopes))
-                n, _, r = mean_facet(dh[near], sl_near)
-                start = p[near] + 1e-3 * n
-                sec = intersect_march(start, r, psurf, pixel_angle_rad=0.0, max_steps=96)
-                # Fade the traced (binary) result out towards the footprint limit,
-                # where the statistical Smith term takes over without a seam.
-                fade = np.clip(2.0 - 2.0 * footprint[near]
-                               / (OCCLUSION_RAY_MAX_FOOTPRINT_CELLS * psurf.cell_m), 0.0, 1.0)
-                occluded = np.zeros(idx.size)
-                occluded[np.nonzero(near)[0]] = sec.hit * fade
-                stats["rays_occlusion"] += int(near.sum())
-        rad[idx] = shade_sea(lighting, dh, slopes, glint_on=effects.get("glint", True),
+        rad[idx] = shade_sea(lighting, sea.d, sea.slopes, glint_on=effects.get("glint", True),
                              bottom_on=effects.get("bottom", True),
                              foam_on=effects.get("foam", True),
                              occlusion_on=effects.get("reflection_occlusion", False),
-                             occluded=occluded, xyz=True, seabed=seabed, position=p,
-                             footprint_m=footprint, pixel_angle_rad=pix)
+                             occluded=sea.occluded, xyz=True, seabed=seabed,
+                             position=sea.position, footprint_m=sea.footprint_m,
+                             pixel_angle_rad=pix)
     return rad
