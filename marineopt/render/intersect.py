@@ -486,23 +486,24 @@ class PeriodicSurface:
         # a loop over the levels, in one pass)
         out = pyramid_lookup(self._pyramid32(), self.cell_m, (x - self.x0_m).ravel(),
                              (y - self.y0_m).ravel(), fp.ravel()).reshape(x.shape + (6,))
-        out = out.astype(float)
-        sx, sy = out[..., _CH_SX], out[..., _CH_SY]
+        # channels first, each contiguous, in float64 (the same values as the columns)
+        o = np.ascontiguousarray(np.moveaxis(out, -1, 0), dtype=float)
+        sx, sy = o[_CH_SX], o[_CH_SY]
         sub = self.subgrid_slope_variance
-        var_x = np.maximum(out[..., _CH_SXX] - sx * sx, 0.0) + sub
-        var_y = np.maximum(out[..., _CH_SYY] - sy * sy, 0.0) + sub
-        cov = out[..., _CH_SXY] - sx * sy
-        if self.detail:
-            # independent cascades: slopes add, and so do their variances over the footprint
-            sx, sy = sx.copy(), sy.copy()
-            for layer in self.detail:
-                m = layer.moments(x, y, fp).astype(float)
-                lx, ly = m[..., 0], m[..., 1]
-                sx += lx
-                sy += ly
-                var_x += np.maximum(m[..., 2] - lx * lx, 0.0)
-                var_y += np.maximum(m[..., 3] - ly * ly, 0.0)
-                cov += m[..., 4] - lx * ly
+        var_x = _variance(o[_CH_SXX], sx)
+        var_x += sub
+        var_y = _variance(o[_CH_SYY], sy)
+        var_y += sub
+        cov = _covariance(o[_CH_SXY], sx, sy)
+        # independent cascades: slopes add, and so do their variances over the footprint
+        for layer in self.detail:
+            m = np.ascontiguousarray(np.moveaxis(layer.moments(x, y, fp), -1, 0), dtype=float)
+            lx, ly = m[0], m[1]
+            var_x += _variance(m[2], lx)
+            var_y += _variance(m[3], ly)
+            cov += _covariance(m[4], lx, ly)
+            sx += lx
+            sy += ly
         lim = 0.999 * np.sqrt(var_x * var_y)
         cov = np.clip(cov, -lim, lim)
         albedo = None
@@ -513,7 +514,7 @@ class PeriodicSurface:
                 albedo = np.maximum(pyramid_lookup(self.foam_albedo_pyramid, self.foam_cell_m,
                                                    x - self.x0_m, y - self.y0_m, fp), 0.0)
         else:
-            foam = out[..., _CH_FOAM]
+            foam = o[_CH_FOAM]
         return FilteredSlopes(sx, sy, var_x, var_y, cov, np.clip(foam, 0.0, 1.0), albedo)
 
     def _pyramid32(self) -> tuple[np.ndarray, ...]:
@@ -544,6 +545,21 @@ class Hit(NamedTuple):
     t: FloatArray
     position: FloatArray
     steps: int
+
+
+def _variance(m2: FloatArray, m1: FloatArray) -> FloatArray:
+    """``max(m2 - m1^2, 0)``: a variance from the mean square and the mean (a new array)."""
+    v = m1 * m1
+    np.subtract(m2, v, out=v)
+    np.maximum(v, 0.0, out=v)
+    return v
+
+
+def _covariance(mxy: FloatArray, mx: FloatArray, my: FloatArray) -> FloatArray:
+    """``mxy - mx my``: a covariance from the mean product and the means (a new array)."""
+    c = mx * my
+    np.subtract(mxy, c, out=c)
+    return c
 
 
 def _cell_index(u, v, mask: int, shift: int):
