@@ -232,3 +232,32 @@ def test_filtered_slopes_levels(rng):
     g = s.filtered(np.array([3.3]), np.array([7.7]), np.array([1e4]))
     np.testing.assert_allclose(g.sx, sx.mean(), atol=1e-8)
     np.testing.assert_allclose(g.var_y, sy.var() + 0.01, rtol=1e-6)
+
+
+def test_mip_lookup_mixed_footprints_as_one_at_a_time(rng):
+    # pyramid_lookup gathers the level above only for footprints between two levels: a
+    # batch mixing footprints under a cell (level 0 alone), between levels and over the
+    # patch gives each ray what it gets looked up alone (where every footprint takes the
+    # full trilinear path or the level-0 path by itself)
+    from marineopt.render.intersect import _moment_pyramid, pyramid_lookup
+
+    pyr = tuple(np.asarray(a, np.float32) for a in _moment_pyramid(rng.normal(size=(N, N, 3))))
+    cell = L / N
+    m = 64
+    x, y = rng.uniform(0, 2 * L, m), rng.uniform(-L, L, m)
+    fp = np.concatenate([np.full(m // 4, 0.3 * cell), rng.uniform(cell, 8 * cell, m // 2),
+                         np.full(m // 4, 3 * L)])
+    batch = pyramid_lookup(pyr, cell, x, y, fp)
+    alone = np.concatenate([pyramid_lookup(pyr, cell, x[i:i + 1], y[i:i + 1], fp[i:i + 1])
+                            for i in range(m)])
+    np.testing.assert_array_equal(batch, alone)
+    # and a footprint of sqrt(2) cells (level 1/2) at level-0 node (6, 10) is the mean of
+    # that node's value and level 1's bilinear value there (derivation: level-1 node i
+    # sits at level-0 coordinate 2 i + 1/2, so level-0 coordinate 6 is level-1 coordinate
+    # 2.75: weights 1/4, 3/4 on nodes 2, 3; 10 -> 4.75: 1/4, 3/4 on nodes 4, 5)
+    lev0 = pyr[0][10, 6]
+    w = np.array([0.25, 0.75])
+    lev1 = np.einsum("j,i,jic->c", w, w, pyr[1][4:6, 2:4])
+    got = pyramid_lookup(pyr, cell, np.array([6 * cell]), np.array([10 * cell]),
+                         np.array([np.sqrt(2.0) * cell]))[0]
+    np.testing.assert_allclose(got, 0.5 * (lev0 + lev1), rtol=1e-5, atol=1e-6)

@@ -358,7 +358,8 @@ def _foam_grid_to_texture(grid: np.ndarray, sample) -> np.ndarray:
 
 def _cubic_bspline(x: np.ndarray) -> np.ndarray:
     """The centred cubic B-spline beta^3(x) (Unser 1999, "Splines: a perfect fit for signal
-    and image processing", IEEE Signal Process. Mag. 16(6), 22-38): 2/3 - x^2 + |x|^3/2 for |x| < 1, (2 - |x|)^3/6 for 1 <= |x| < 2, else 0."""
+    and image processing", IEEE Signal Process. Mag. 16(6), 22-38): 2/3 - x^2 + |x|^3/2
+    for |x| < 1, (2 - |x|)^3/6 for 1 <= |x| < 2, else 0. [unitless]"""
     a = np.abs(x)
     return np.where(a < 1.0, 2.0 / 3.0 - a * a + 0.5 * a ** 3,
                     np.where(a < 2.0, (2.0 - a) ** 3 / 6.0, 0.0))
