@@ -120,18 +120,42 @@ def test_fresh_foam_outshines_the_overcast_horizon():
     assert y(0.01 * one) >= bare
 
 
-def test_render_texture_reflectance_is_within_koepkes_uncertainty():
-    # The texture the renderer looks up (4x finer, its own opacity threshold) is not the
-    # wave grid the weights were set on: its cover-weighted reflectance must still lie in
-    # Koepke's stated uncertainty (11-33 %), and fresh foam reaches Whitlock's 0.55
+def test_render_texture_reflectance_is_koepkes():
+    # The texture the renderer looks up (4x finer, its own opacity threshold) is what the
+    # ages' shares are taken on (through the transpose of the upsampling), so its
+    # cover-weighted reflectance is Koepke's 0.22, to his printed precision (two decimals:
+    # +-0.005; only the upsampling's clipping separates it from exact); fresh foam reaches
+    # Whitlock's 0.55
     from marineopt.render.trace import traced_surface
 
     ps = traced_surface(preset("storm"), waves=True, choppy=True, foam=True, cascades=1)
     alpha = ps.foam_pyramid[0].astype(float)
     albedo = ps.foam_albedo_pyramid[0].astype(float)
     mean_r = float(albedo.sum() / alpha.sum())
+    assert mean_r == pytest.approx(0.22, abs=0.005)
     lo, hi = KOEPKE_EFFECTIVE_REFLECTANCE_RANGE
     assert lo <= mean_r <= hi
     opaque = alpha > 0.99
     assert float((albedo[opaque] / alpha[opaque]).max()) == pytest.approx(0.55, rel=1e-3)
     assert np.all(albedo <= 0.55 * alpha + 1e-6)
+
+
+@pytest.mark.parametrize("r", [2, 4])
+def test_texture_upsampling_transpose(rng, r):
+    # <zoom(a), b> = <a, zoom^T(b)> for any a, b: the identity that defines the transpose
+    from marineopt.render.surface import zoom_periodic_cubic, zoom_periodic_cubic_adjoint
+
+    a, b = rng.random((16, 16)), rng.random((16 * r, 16 * r))
+    assert float(np.sum(zoom_periodic_cubic(a, r) * b)) == pytest.approx(
+        float(np.sum(a * zoom_periodic_cubic_adjoint(b, r))), rel=1e-12)
+
+
+def test_sheet_resampling_transpose(rng):
+    # the same identity for the choppy sheet's resampling of the storm's grid
+    from marineopt.render.surface import _resample_with_sheet, _resample_with_sheet_adjoint
+
+    sc = preset("storm")
+    smp = build_wave_field(sc).sample(sc.surface.time_s, choppiness=sc.surface.choppiness)
+    a, b = rng.random((2, smp.resolution, smp.resolution))
+    assert float(np.sum(_resample_with_sheet(a, smp) * b)) == pytest.approx(
+        float(np.sum(a * _resample_with_sheet_adjoint(b, smp))), rel=1e-12)

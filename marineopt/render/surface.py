@@ -176,7 +176,7 @@ def surface_for_scene(scene, *, plan=None) -> SceneSurface:
         if cov > 0.0 and not getattr(field, "is_flat", False):
             from marineopt.foam import foam_opacity
 
-            intensity, reflected = foam_intensity_reflected(scene, field, chop)
+            intensity, reflected = foam_intensity_reflected(scene, field, chop, sample)
             foam = foam_opacity(intensity, cov)
     return SceneSurface(field, sample, foam, detail, intensity, reflected)
 
@@ -254,7 +254,8 @@ def foam_intensity(scene, field, choppiness: float) -> np.ndarray:
     return foam_intensity_reflected(scene, field, choppiness)[0]
 
 
-def foam_intensity_reflected(scene, field, choppiness: float) -> tuple[np.ndarray, np.ndarray]:
+def foam_intensity_reflected(scene, field, choppiness: float,
+                             sample=None) -> tuple[np.ndarray, np.ndarray]:
     r"""Foam intensity of the scene at its time, in the water's (undisplaced) coordinates,
     and that intensity times the reflectance of the foam by its age.
 
@@ -277,10 +278,18 @@ def foam_intensity_reflected(scene, field, choppiness: float) -> tuple[np.ndarra
     al. 1982, fading so that the area-weighted mean of the remembered instants is
     Koepke's effective 0.22); the second grid carries intensity x reflectance through
     the same trails, so the reflectance of a cell's foam is their ratio.
+
+    The ages' shares are the cover each shows: with ``sample`` (the surface sample the
+    foam texture is built on), the cover of the texture the renderer looks up
+    (:func:`foam_texture`: moved with the sheet, upsampled, its own opacity threshold),
+    taken back to the grid through the transpose of that linear map
+    (:func:`_foam_texture_to_grid_adjoint`), so that the rendered cover-weighted
+    reflectance is Koepke's 0.22 (to the upsampling's clipping, tested); without it, the
+    cover of the wave grid's own opacity.
     """
     from scipy import ndimage
 
-    from marineopt.foam import foam_opacity, foam_population_reflectances, persistent_foam_terms
+    from marineopt.foam import foam_population_reflectances, persistent_foam_terms
 
     fs = foam_schedule(scene)
     t = float(scene.surface.time_s)
@@ -303,14 +312,28 @@ def foam_intensity_reflected(scene, field, choppiness: float) -> tuple[np.ndarra
     # the share of each age in the cover the render shows (the opacity-weighted foam, whose
     # faintest, oldest part the opacity threshold leaves out): its reflectances are set so
     # that this population's mean is Koepke's 0.22
-    alpha = foam_opacity(f, cov)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        share = np.where(f > 0.0, alpha / np.where(f > 0.0, f, 1.0), 0.0)
-    weights = np.einsum("jyx,yx->j", terms, share)
+    share = _cover_share(f, cov)
+    if sample is not None:
+        share = _foam_texture_to_grid_adjoint(
+            _cover_share(_foam_grid_to_texture(f, sample), cov), sample)
+    # (on the texture an age's share can come out a little below 0 where the cubic
+    # upsampling of its faint foam undershoots beside another age's: none of the cover is
+    # its, so 0)
+    weights = np.maximum(np.einsum("jyx,yx->j", terms, share), 0.0)
     if not weights.sum() > 0.0:
         weights = None
     refl = foam_population_reflectances(ages, fs.decay_time_s, weights)
     return f, np.einsum("j,jyx->yx", refl, terms)
+
+
+def _cover_share(f: np.ndarray, coverage: float) -> np.ndarray:
+    """Opacity per unit intensity, ``foam_opacity(f) / f`` (0 where ``f`` is 0): the share
+    of a point's cover that each term of its intensity makes. [unitless]"""
+    from marineopt.foam import foam_opacity
+
+    alpha = foam_opacity(f, coverage)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(f > 0.0, alpha / np.where(f > 0.0, f, 1.0), 0.0)
 
 
 def sea_direction_deg(scene) -> float:
@@ -392,6 +415,34 @@ def zoom_periodic_cubic(grid: np.ndarray, r: int) -> np.ndarray:
     return c
 
 
+def zoom_periodic_cubic_adjoint(texture: np.ndarray, r: int) -> np.ndarray:
+    """The adjoint (transpose) of :func:`zoom_periodic_cubic`: the N x N grid ``g`` with
+    ``sum(zoom(a) * texture) == sum(a * g)`` for every grid ``a`` (tested).
+
+    The zoom is the r-phase filter per axis after scipy's periodic spline prefilter; its
+    transpose is each phase's filter transposed (``correlate1d`` with the taps reversed),
+    summed over the phases, axis 1 then axis 0, then the prefilter, which is its own
+    transpose (the inverse of a symmetric circulant, the B-spline's samples 1/6, 4/6,
+    1/6). Used to take a sum over the texture back onto the wave grid in one pass.
+    """
+    from scipy import ndimage
+
+    g = np.asarray(texture, dtype=float)
+    taps = np.arange(-2, 3)
+    for axis in (1, 0):
+        shape = list(g.shape)
+        shape[axis] //= r
+        out = np.zeros(shape)
+        for k in range(r):
+            d = (k + 0.5) / r - 0.5
+            phase = [slice(None), slice(None)]
+            phase[axis] = slice(k, None, r)
+            out += ndimage.correlate1d(g[tuple(phase)], _cubic_bspline(d - taps)[::-1],
+                                       axis=axis, mode="wrap")
+        g = out
+    return ndimage.spline_filter(g, order=3, mode="grid-wrap")
+
+
 def foam_albedo_texture(scene, intensity: np.ndarray, reflected: np.ndarray, sample,
                         opacity: np.ndarray) -> np.ndarray:
     """Foam cover times the reflectance of its foam (premultiplied, like the cover it
@@ -413,8 +464,9 @@ def _albedo_on_texture(f: np.ndarray, fr: np.ndarray, opacity: np.ndarray) -> np
     return np.asarray(opacity, float) * np.clip(refl, 0.0, FRESH_FOAM_REFLECTANCE)
 
 
-def _resample_with_sheet(grid: np.ndarray, sample) -> np.ndarray:
-    """A field on the undisplaced grid, moved with the choppy sheet onto the regular grid."""
+def _sheet_coordinates(sample) -> tuple[np.ndarray, np.ndarray]:
+    """The undisplaced grid coordinates [cells] that the choppy sheet carries to each
+    node of the regular grid (the displacement inverted by fixed-point iteration)."""
     n = sample.resolution
     dx_m = sample.size_m / n
     jj, ii = np.mgrid[0:n, 0:n].astype(float)
@@ -424,7 +476,43 @@ def _resample_with_sheet(grid: np.ndarray, sample) -> np.ndarray:
     for _ in range(6):
         dd = bilinear_periodic(disp, u, v)
         u, v = ii - dd[..., 0], jj - dd[..., 1]
-    return bilinear_periodic(grid, u, v)
+    return u, v
+
+
+def _resample_with_sheet(grid: np.ndarray, sample) -> np.ndarray:
+    """A field on the undisplaced grid, moved with the choppy sheet onto the regular grid."""
+    return bilinear_periodic(grid, *_sheet_coordinates(sample))
+
+
+def _resample_with_sheet_adjoint(field: np.ndarray, sample) -> np.ndarray:
+    """The transpose of :func:`_resample_with_sheet` (a linear map of the grid): each
+    regular node's value spread back onto the four undisplaced nodes its bilinear lookup
+    read, with the same weights (tested: ``sum(S(a) * b) == sum(a * S^T(b))``)."""
+    u, v = _sheet_coordinates(sample)
+    n = sample.resolution
+    fu0, fv0 = np.floor(u), np.floor(v)
+    fu, fv = (u - fu0).ravel(), (v - fv0).ravel()
+    i0 = fu0.astype(np.int64).ravel() % n
+    j0 = fv0.astype(np.int64).ravel() % n
+    i1, j1 = (i0 + 1) % n, (j0 + 1) % n
+    b = np.asarray(field, dtype=float).ravel()
+    out = np.zeros(n * n)
+    for jj, ii, w in ((j0, i0, (1 - fu) * (1 - fv)), (j0, i1, fu * (1 - fv)),
+                      (j1, i0, (1 - fu) * fv), (j1, i1, fu * fv)):
+        out += np.bincount(jj * n + ii, weights=w * b, minlength=n * n)
+    return out.reshape(n, n)
+
+
+def _foam_texture_to_grid_adjoint(texture: np.ndarray, sample) -> np.ndarray:
+    """The transpose of :func:`_foam_grid_to_texture`'s linear part (the sheet's
+    resampling, then the upsampling): sums over the texture taken back to the grid."""
+    g = np.asarray(texture, dtype=float)
+    r = g.shape[0] // sample.resolution
+    if r > 1:
+        g = zoom_periodic_cubic_adjoint(g, r)
+    if getattr(sample, "choppiness", 0.0) > 0.0:
+        g = _resample_with_sheet_adjoint(g, sample)
+    return g
 
 
 def combined_sample(sample, detail_samples=()):
