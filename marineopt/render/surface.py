@@ -51,6 +51,10 @@ class SceneSurface(NamedTuple):
     #: The intensity times the reflectance of the foam by its age
     #: (:func:`foam_intensity_reflected`), None without foam. [unitless]
     foam_reflected: np.ndarray | None = None
+    #: The intensity on the foam texture (:func:`_foam_grid_to_texture`) and its cover
+    #: (:func:`foam_texture`), None without foam or when not yet built. [unitless]
+    foam_texture_intensity: np.ndarray | None = None
+    foam_texture_cover: np.ndarray | None = None
 
 
 def build_wave_field(scene, *, waves: bool = True):
@@ -169,16 +173,16 @@ def surface_for_scene(scene, *, plan=None) -> SceneSurface:
     chop = scene.surface.choppiness if plan.enabled("choppy") else 0.0
     sample = field.sample(scene.surface.time_s, choppiness=chop)
     n = scene.surface.resolution
-    intensity = reflected = None
+    intensity = reflected = tex = tex_cover = None
     foam = np.zeros((n, n))
     if plan.enabled("foam"):
         cov = foam_coverage(scene)
         if cov > 0.0 and not getattr(field, "is_flat", False):
             from marineopt.foam import foam_opacity
 
-            intensity, reflected = foam_intensity_reflected(scene, field, chop, sample)
+            intensity, reflected, tex, tex_cover = _foam_grids(scene, field, chop, sample)
             foam = foam_opacity(intensity, cov)
-    return SceneSurface(field, sample, foam, detail, intensity, reflected)
+    return SceneSurface(field, sample, foam, detail, intensity, reflected, tex, tex_cover)
 
 
 #: Foam texture cells per side of one wave-grid cell: the foam's sub-cell shape.
@@ -287,9 +291,17 @@ def foam_intensity_reflected(scene, field, choppiness: float,
     reflectance is Koepke's 0.22 (to the upsampling's clipping, tested); without it, the
     cover of the wave grid's own opacity.
     """
+    return _foam_grids(scene, field, choppiness, sample)[:2]
+
+
+def _foam_grids(scene, field, choppiness: float, sample=None):
+    """:func:`foam_intensity_reflected`'s two grids, and with ``sample`` the texture's
+    intensity and cover it took the shares on (:func:`foam_texture`'s; else None, None),
+    for :func:`periodic_surface` to use rather than build them again."""
     from scipy import ndimage
 
-    from marineopt.foam import foam_population_reflectances, persistent_foam_terms
+    from marineopt.foam import (foam_opacity, foam_population_reflectances,
+                                persistent_foam_terms)
 
     fs = foam_schedule(scene)
     t = float(scene.surface.time_s)
@@ -312,10 +324,13 @@ def foam_intensity_reflected(scene, field, choppiness: float,
     # the share of each age in the cover the render shows (the opacity-weighted foam, whose
     # faintest, oldest part the opacity threshold leaves out): its reflectances are set so
     # that this population's mean is Koepke's 0.22
-    share = _cover_share(f, cov)
-    if sample is not None:
-        share = _foam_texture_to_grid_adjoint(
-            _cover_share(_foam_grid_to_texture(f, sample), cov), sample)
+    f_tex = cover_tex = None
+    if sample is None:
+        share = _cover_share(f, foam_opacity(f, cov))
+    else:
+        f_tex = _foam_grid_to_texture(f, sample)
+        cover_tex = foam_opacity(f_tex, cov)
+        share = _foam_texture_to_grid_adjoint(_cover_share(f_tex, cover_tex), sample)
     # (on the texture an age's share can come out a little below 0 where the cubic
     # upsampling of its faint foam undershoots beside another age's: none of the cover is
     # its, so 0)
@@ -323,15 +338,13 @@ def foam_intensity_reflected(scene, field, choppiness: float,
     if not weights.sum() > 0.0:
         weights = None
     refl = foam_population_reflectances(ages, fs.decay_time_s, weights)
-    return f, np.einsum("j,jyx->yx", refl, terms)
+    return f, np.einsum("j,jyx->yx", refl, terms), f_tex, cover_tex
 
 
-def _cover_share(f: np.ndarray, coverage: float) -> np.ndarray:
-    """Opacity per unit intensity, ``foam_opacity(f) / f`` (0 where ``f`` is 0): the share
-    of a point's cover that each term of its intensity makes. [unitless]"""
-    from marineopt.foam import foam_opacity
-
-    alpha = foam_opacity(f, coverage)
+def _cover_share(f: np.ndarray, alpha: np.ndarray) -> np.ndarray:
+    """Opacity per unit intensity, ``alpha / f`` (0 where ``f`` is 0; ``alpha`` the cover
+    :func:`marineopt.foam.foam_opacity` makes of ``f``): the share of a point's cover that
+    each term of its intensity makes. [unitless]"""
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(f > 0.0, alpha / np.where(f > 0.0, f, 1.0), 0.0)
 
@@ -614,8 +627,11 @@ def periodic_surface(scene, surf: SceneSurface) -> PeriodicSurface:
     texture = albedo = None
     if surf.foam_intensity is not None:
         # foam_texture and foam_albedo_texture, the intensity upsampled once for both
-        f = _foam_grid_to_texture(surf.foam_intensity, sample)
-        texture = foam_opacity(f, foam_coverage(scene))
+        # (by surface_for_scene, which took the ages' shares on it)
+        f, texture = surf.foam_texture_intensity, surf.foam_texture_cover
+        if texture is None:
+            f = _foam_grid_to_texture(surf.foam_intensity, sample)
+            texture = foam_opacity(f, foam_coverage(scene))
         if surf.foam_reflected is not None:
             albedo = _albedo_on_texture(f, _foam_grid_to_texture(surf.foam_reflected, sample),
                                         texture)
